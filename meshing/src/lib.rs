@@ -1,0 +1,13 @@
+//! Geometry and (in later work) graded quadratic tetrahedral meshes for helical swimmers in
+//! circular channels.
+//!
+//! This crate owns the *shape* of the problem: the helical centre line of the tail with its
+//! amplitude envelope ([`helix`]). Both the resistive-force-theory model and the mesh generator
+//! read the tail from here, so that the two can never disagree about where the filament is.
+//!
+//! Conventions (DESIGN.md section 3): `x` is the swimmer axis pointing forward (tail to nose),
+//! the rear face of the body is at `x = 0`, the tail runs from the joint back to `x = -L`.
+
+pub mod helix;
+
+pub use helix::{Envelope, Handedness, Helix, HelixError};

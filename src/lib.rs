@@ -1,0 +1,21 @@
+//! helisim: finite-element CFD and resistive-force theory for helical swimmers in circular
+//! channels at low Reynolds number.
+//!
+//! The crate is organised by concept:
+//! - [`case`]: TOML case files, their validation;
+//! - [`rft`]: the resistive-force-theory model;
+//! - [`reference`]: the thesis' data tables (embedded);
+//! - [`catalogue`]: the thesis' robots as case files;
+//! - [`record`]: the result record every model writes;
+//! - [`compare`] and [`plot`]: side-by-side tables and SVG plots;
+//! - [`atomic`]: writing files without leaving half-written results.
+
+pub mod atomic;
+pub mod case;
+pub mod catalogue;
+pub mod compare;
+pub mod plot;
+pub mod quadrature;
+pub mod record;
+pub mod reference;
+pub mod rft;

@@ -1,0 +1,241 @@
+//! The thesis' data tables, embedded in the binary so that helisim works without the source
+//! folder (the files live in `cases/reference/`, see its README for what was repaired).
+
+use std::collections::BTreeMap;
+
+/// A reference table by name.
+pub const TABLES: [(&str, &str); 8] = [
+    ("robots", include_str!("../cases/reference/robots.csv")),
+    (
+        "experiments_channel1",
+        include_str!("../cases/reference/experiments_channel1.csv"),
+    ),
+    (
+        "experiments_channel2",
+        include_str!("../cases/reference/experiments_channel2.csv"),
+    ),
+    (
+        "rft_channel1",
+        include_str!("../cases/reference/rft_channel1.csv"),
+    ),
+    (
+        "rft_channel2",
+        include_str!("../cases/reference/rft_channel2.csv"),
+    ),
+    (
+        "comsol_channel1_center",
+        include_str!("../cases/reference/comsol_channel1_center.csv"),
+    ),
+    (
+        "comsol_channel1_offcenter",
+        include_str!("../cases/reference/comsol_channel1_offcenter.csv"),
+    ),
+    (
+        "comsol_channel2_center",
+        include_str!("../cases/reference/comsol_channel2_center.csv"),
+    ),
+];
+
+/// Errors reading a table.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TableError {
+    /// A row has a different number of fields than the header.
+    #[error("{table}: line {line} has {found} fields, the header has {expected}")]
+    Ragged {
+        /// Table name.
+        table: String,
+        /// 1-based line.
+        line: usize,
+        /// Fields found.
+        found: usize,
+        /// Fields expected.
+        expected: usize,
+    },
+    /// A column is missing.
+    #[error("{table}: no column `{column}`")]
+    MissingColumn {
+        /// Table name.
+        table: String,
+        /// Column.
+        column: String,
+    },
+    /// A cell is not a number.
+    #[error("{table}: row `{row}`, column `{column}`: `{value}` is not a number")]
+    NotANumber {
+        /// Table name.
+        table: String,
+        /// Row key (first column).
+        row: String,
+        /// Column.
+        column: String,
+        /// Cell text.
+        value: String,
+    },
+    /// Unknown table name.
+    #[error("no built-in reference table `{0}` (known: robots, experiments_channel1, experiments_channel2, rft_channel1, rft_channel2, comsol_channel1_center, comsol_channel1_offcenter, comsol_channel2_center)")]
+    Unknown(String),
+}
+
+/// A CSV table: a header and rows of text cells, keyed by the first column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Name (file stem).
+    pub name: String,
+    /// Column names.
+    pub header: Vec<String>,
+    /// Rows, in file order.
+    pub rows: Vec<Vec<String>>,
+}
+
+/// Split one CSV line, honouring double quotes (`""` inside quotes is a quote).
+fn split_csv_line(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+impl Table {
+    /// Parse CSV text.
+    pub fn parse(name: &str, text: &str) -> Result<Self, TableError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let header = lines
+            .next()
+            .map(|(_, l)| split_csv_line(l))
+            .unwrap_or_default();
+        let mut rows = Vec::new();
+        for (i, l) in lines {
+            let r = split_csv_line(l);
+            if r.len() != header.len() {
+                return Err(TableError::Ragged {
+                    table: name.into(),
+                    line: i + 1,
+                    found: r.len(),
+                    expected: header.len(),
+                });
+            }
+            rows.push(r);
+        }
+        Ok(Self {
+            name: name.to_string(),
+            header,
+            rows,
+        })
+    }
+
+    /// A built-in table by name.
+    pub fn builtin(name: &str) -> Result<Self, TableError> {
+        let text = TABLES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| TableError::Unknown(name.into()))?
+            .1;
+        Self::parse(name, text)
+    }
+
+    /// Index of a column.
+    pub fn column(&self, column: &str) -> Result<usize, TableError> {
+        self.header
+            .iter()
+            .position(|h| h == column)
+            .ok_or_else(|| TableError::MissingColumn {
+                table: self.name.clone(),
+                column: column.into(),
+            })
+    }
+
+    /// Whether a column exists.
+    pub fn has(&self, column: &str) -> bool {
+        self.header.iter().any(|h| h == column)
+    }
+
+    /// Rows as maps from column to cell.
+    pub fn records(&self) -> Vec<BTreeMap<&str, &str>> {
+        self.rows
+            .iter()
+            .map(|r| {
+                self.header
+                    .iter()
+                    .map(String::as_str)
+                    .zip(r.iter().map(String::as_str))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The number in `column` of the row whose first cell is `key`; `Ok(None)` for an empty cell.
+    pub fn number(&self, key: &str, column: &str) -> Result<Option<f64>, TableError> {
+        let c = self.column(column)?;
+        let row = self.rows.iter().find(|r| r[0] == key);
+        let Some(row) = row else { return Ok(None) };
+        let cell = row[c].trim();
+        if cell.is_empty() {
+            return Ok(None);
+        }
+        cell.parse().map(Some).map_err(|_| TableError::NotANumber {
+            table: self.name.clone(),
+            row: key.into(),
+            column: column.into(),
+            value: cell.into(),
+        })
+    }
+
+    /// First-column keys in file order.
+    pub fn keys(&self) -> Vec<&str> {
+        self.rows.iter().map(|r| r[0].as_str()).collect()
+    }
+
+    /// The `flag` cell of a row, if the table has one and it is not empty.
+    pub fn flag(&self, key: &str) -> Option<&str> {
+        let c = self.column("flag").ok()?;
+        self.rows
+            .iter()
+            .find(|r| r[0] == key)
+            .map(|r| r[c].as_str())
+            .filter(|s| !s.is_empty())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_table_parses_and_its_numbers_are_numbers() {
+        for (name, _) in TABLES {
+            let t = Table::builtin(name).unwrap();
+            assert!(!t.rows.is_empty(), "{name}");
+            for key in t.keys() {
+                for col in &t.header[1..] {
+                    if col == "flag" {
+                        continue;
+                    }
+                    t.number(key, col).unwrap_or_else(|e| panic!("{e}"));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn quoted_cells_keep_their_commas() {
+        let t = Table::builtin("rft_channel1").unwrap();
+        assert!(t.flag("D6").unwrap().contains("0.51667"));
+        assert_eq!(t.number("D6", "f_hz").unwrap(), Some(0.8917));
+    }
+}

@@ -1,0 +1,115 @@
+//! The case files in `cases/`: generated from the reference tables, valid, and every kind of bad
+//! input rejected with a clear one-line error.
+
+use helisim::case::{Case, CaseError};
+use helisim::catalogue;
+
+use crate::util::{repo, MINIMAL_CASE};
+
+#[test]
+fn checked_in_case_files_are_what_the_catalogue_generates() {
+    for case in catalogue::thesis_cases().unwrap() {
+        let p = repo()
+            .join("cases")
+            .join(case.case.set.as_str())
+            .join(catalogue::file_name(&case));
+        let text = std::fs::read_to_string(&p)
+            .unwrap_or_else(|e| panic!("{}: {e} (run `helisim cases`)", p.display()));
+        assert_eq!(
+            text,
+            catalogue::render(&case),
+            "{} is stale: run `helisim cases --out cases`",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn every_checked_in_case_file_loads() {
+    let cases = helisim::case::load_cases(&[repo().join("cases")]).unwrap();
+    assert_eq!(cases.len(), 15 + 9 + 15 + 11 + 5);
+}
+
+#[test]
+fn minimal_case_takes_documented_defaults() {
+    let c = Case::from_toml_str(MINIMAL_CASE, "min").unwrap();
+    assert_eq!(c.fluid.viscosity, 5.6);
+    assert_eq!(c.fluid.density, 900.0);
+    assert_eq!(c.channel.length, 50.0);
+    assert_eq!(c.body.radius, 0.79);
+    assert_eq!(c.tail.length, 4.8);
+    assert_eq!(c.tail.filament_radius, 0.05);
+    assert_eq!(c.tail.envelope_rate(), 100.0 / 4.8);
+}
+
+fn error_of(text: &str) -> CaseError {
+    Case::from_toml_str(text, "bad.toml").expect_err("must be rejected")
+}
+
+fn assert_one_line_naming(e: &CaseError, needles: &[&str]) {
+    let msg = e.to_string();
+    assert!(!msg.contains('\n'), "not one line: {msg}");
+    for n in needles {
+        assert!(msg.contains(n), "`{msg}` does not mention `{n}`");
+    }
+}
+
+#[test]
+fn malformed_toml_is_rejected_with_its_location() {
+    let e = error_of("[case]\nname = \"x\n");
+    assert!(matches!(e, CaseError::Parse { .. }));
+    assert_one_line_naming(&e, &["bad.toml", "line"]);
+}
+
+#[test]
+fn unknown_key_is_rejected_by_name() {
+    let text = MINIMAL_CASE.replace("wavelength = 1.6", "wavelength = 1.6\namplitud = 0.3");
+    assert_one_line_naming(&error_of(&text), &["tail", "amplitud"]);
+}
+
+#[test]
+fn missing_field_is_rejected_by_name() {
+    let text = MINIMAL_CASE.replace("frequency = 2.0", "");
+    assert_one_line_naming(&error_of(&text), &["fluid", "frequency"]);
+}
+
+#[test]
+fn wrong_type_is_rejected_by_field() {
+    let text = MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = \"big\"");
+    assert_one_line_naming(&error_of(&text), &["tail.amplitude"]);
+}
+
+#[test]
+fn non_positive_lengths_are_rejected() {
+    for (from, to, field) in [
+        ("wavelength = 1.6", "wavelength = 0.0", "tail.wavelength"),
+        ("radius = 1.8", "radius = -1.8", "channel.radius"),
+        ("frequency = 2.0", "frequency = 0.0", "fluid.frequency"),
+    ] {
+        let e = error_of(&MINIMAL_CASE.replace(from, to));
+        assert!(matches!(e, CaseError::Range { .. }), "{e}");
+        assert_one_line_naming(&e, &[field, "> 0"]);
+    }
+}
+
+#[test]
+fn tail_reaching_the_wall_is_rejected_before_anything_runs() {
+    // 1.76 + 0.05 > 1.8.
+    let e = error_of(&MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.76"));
+    assert_one_line_naming(&e, &["tail.amplitude", "1.76", "1.75", "wall"]);
+    // With an offset the limit moves: 0.4 + 1.4 + 0.05 > 1.8.
+    let text = format!(
+        "{}\n[placement]\noffset = 0.4\n",
+        MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.4")
+    );
+    assert_one_line_naming(&error_of(&text), &["tail.amplitude", "1.35"]);
+}
+
+#[test]
+fn body_wider_than_the_channel_is_rejected() {
+    let text = MINIMAL_CASE.replace("radius = 1.8", "radius = 0.7");
+    assert_one_line_naming(
+        &error_of(&text),
+        &["body.radius", "0.79", "< channel.radius"],
+    );
+}

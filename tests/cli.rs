@@ -1,0 +1,145 @@
+//! The command line: outputs, exit codes, and that bad input writes nothing.
+
+use crate::util::{case_path, helisim, tempdir, MINIMAL_CASE};
+
+#[test]
+fn rft_json_has_the_documented_keys() {
+    let p = case_path("channel2-experiment", "B3*");
+    let out = helisim(&[
+        "rft",
+        "--json",
+        "--coefficients",
+        "lauga",
+        p.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = String::from_utf8(out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    for key in [
+        "case",
+        "set",
+        "model",
+        "U_m_s",
+        "Omega_hz",
+        "U_star",
+        "Omega_star",
+        "Cn",
+        "Ct",
+        "U_over_V",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    assert_eq!(v["case"], "B3*");
+    assert_eq!(v["set"], "channel2-experiment");
+    assert_eq!(v["model"], "rft-thesis-lauga");
+}
+
+#[test]
+fn rft_on_a_folder_runs_every_case_in_order() {
+    let out = helisim(&["rft", "--json", "cases/channel1-experiment"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let names: Vec<String> = text
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["case"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(names.len(), 15);
+    assert_eq!(names[0], "A2");
+    assert_eq!(names[14], "D6");
+}
+
+#[test]
+fn bad_case_exits_2_with_one_line_and_writes_nothing() {
+    let dir = tempdir();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.9"),
+    )
+    .unwrap();
+    let good = case_path("channel1-experiment", "B3");
+    let traj = dir.path().join("traj");
+    let out = helisim(&[
+        "rft",
+        good.to_str().unwrap(),
+        bad.to_str().unwrap(),
+        "--trajectory",
+        traj.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("tail.amplitude") && err.contains("1.9"),
+        "{err}"
+    );
+    assert!(
+        out.stdout.is_empty(),
+        "computed before validating everything"
+    );
+    assert!(!traj.exists(), "wrote output for a batch with a bad file");
+}
+
+#[test]
+fn missing_file_is_an_input_error() {
+    let out = helisim(&["rft", "no/such/case.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no/such/case.toml"));
+}
+
+#[test]
+fn compare_writes_tables_and_plots() {
+    let dir = tempdir();
+    let results = dir.path().join("rft.jsonl");
+    let out = helisim(&["rft", "--json", "cases/channel1-experiment"]);
+    std::fs::write(&results, &out.stdout).unwrap();
+    let report = dir.path().join("report");
+    let out = helisim(&[
+        "compare",
+        results.to_str().unwrap(),
+        "-r",
+        "rft_channel1",
+        "-r",
+        "cases/reference/experiments_channel1.csv",
+        "-o",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(report.join("comparison.md")).unwrap();
+    assert!(md.contains("rft-thesis-lighthill vs thesis RFT"));
+    assert!(md.contains("| B3 |"));
+    let csv = std::fs::read_to_string(report.join("comparison.csv")).unwrap();
+    assert!(csv.lines().count() > 15);
+    for plot in [
+        "U_m_s_by_robot.svg",
+        "Omega_hz_by_robot.svg",
+        "U_over_V_by_robot.svg",
+        "U_over_V_vs_B_over_lambda.svg",
+    ] {
+        let svg = std::fs::read_to_string(report.join(plot)).unwrap();
+        assert!(svg.starts_with("<svg"), "{plot}");
+    }
+}
+
+#[test]
+fn help_explains_the_commands() {
+    let out = helisim(&["--help"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for cmd in ["rft", "compare", "cases", "check"] {
+        assert!(text.contains(cmd), "{cmd}");
+    }
+}

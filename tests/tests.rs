@@ -1,0 +1,8 @@
+//! helisim's integration tests: one binary, topical modules, shared helpers in `util`.
+
+mod util;
+
+mod case_files;
+mod cli;
+mod rft_physics;
+mod rft_thesis;
