@@ -62,9 +62,9 @@ impl CaseError {
 
     fn with_path(mut self, p: &str) -> Self {
         match &mut self {
-            CaseError::Io { path, .. }
-            | CaseError::Parse { path, .. }
-            | CaseError::Range { path, .. } => *path = p.to_string(),
+            CaseError::Io { path, .. } | CaseError::Parse { path, .. } | CaseError::Range { path, .. } => {
+                *path = p.to_string()
+            }
         }
         self
     }
@@ -113,9 +113,7 @@ impl CaseSet {
     /// Channel 1 or 2 of the thesis (`None` for custom cases).
     pub fn channel(self) -> Option<u8> {
         match self {
-            CaseSet::Channel1Experiment | CaseSet::Channel1Center | CaseSet::Channel1Offcenter => {
-                Some(1)
-            }
+            CaseSet::Channel1Experiment | CaseSet::Channel1Center | CaseSet::Channel1Offcenter => Some(1),
             CaseSet::Channel2Experiment | CaseSet::Channel2Center => Some(2),
             CaseSet::Custom => None,
         }
@@ -302,27 +300,16 @@ impl Tail {
     /// The centre line as a [`meshing::Helix`].
     pub fn helix(&self) -> meshing::Helix {
         let envelope = match self.envelope {
-            EnvelopeKind::Exponential => meshing::Envelope::Exponential {
-                rate: self.envelope_rate(),
-            },
-            EnvelopeKind::Gaussian => meshing::Envelope::Gaussian {
-                width: self.envelope_width(),
-            },
+            EnvelopeKind::Exponential => meshing::Envelope::Exponential { rate: self.envelope_rate() },
+            EnvelopeKind::Gaussian => meshing::Envelope::Gaussian { width: self.envelope_width() },
             EnvelopeKind::Uniform => meshing::Envelope::Uniform,
         };
         let hand = match self.handedness {
             HandednessKind::Left => meshing::Handedness::Left,
             HandednessKind::Right => meshing::Handedness::Right,
         };
-        meshing::Helix::new(
-            self.amplitude,
-            self.wavelength,
-            self.length,
-            envelope,
-            hand,
-            self.phase_deg.to_radians(),
-        )
-        .expect("validated by Case::validate")
+        meshing::Helix::new(self.amplitude, self.wavelength, self.length, envelope, hand, self.phase_deg.to_radians())
+            .expect("validated by Case::validate")
     }
 }
 
@@ -445,22 +432,13 @@ fn d_body_drag() -> BodyDrag {
 }
 fn d_lighthill() -> LighthillSettings {
     LighthillSettings {
-        drag: TunedDrag {
-            axial_drag: 9.0,
-            rotational_drag: 2.83e-4,
-        },
+        drag: TunedDrag { axial_drag: 9.0, rotational_drag: 2.83e-4 },
         thesis_viscosity: None,
         periods: 10.0,
     }
 }
 fn d_lauga() -> LaugaSettings {
-    LaugaSettings {
-        drag: TunedDrag {
-            axial_drag: 9.0,
-            rotational_drag: 2.27e-4,
-        },
-        helix_axis_offset: 0.0,
-    }
+    LaugaSettings { drag: TunedDrag { axial_drag: 9.0, rotational_drag: 2.27e-4 }, helix_axis_offset: 0.0 }
 }
 fn d_revolutions() -> f64 {
     10.0
@@ -521,10 +499,7 @@ fn d_tail_form() -> TailForm {
 }
 impl Default for MeshSettings {
     fn default() -> Self {
-        Self {
-            preset: d_preset(),
-            tail_form: d_tail_form(),
-        }
+        Self { preset: d_preset(), tail_form: d_tail_form() }
     }
 }
 
@@ -557,10 +532,7 @@ fn d_phases() -> u32 {
 }
 impl Default for SolverSettings {
     fn default() -> Self {
-        Self {
-            tail_model: d_tail_model(),
-            phases: d_phases(),
-        }
+        Self { tail_model: d_tail_model(), phases: d_phases() }
     }
 }
 
@@ -613,11 +585,7 @@ pub struct Case {
     pub output: OutputSettings,
 }
 fn d_body() -> Body {
-    Body {
-        radius: d_body_radius(),
-        cylinder_length: d_cylinder_length(),
-        nose: d_nose(),
-    }
+    Body { radius: d_body_radius(), cylinder_length: d_cylinder_length(), nose: d_nose() }
 }
 
 impl Case {
@@ -635,17 +603,8 @@ impl Case {
                 })
                 .unwrap_or_default();
             let reason = inner.message().replace('\n', " ").trim().to_string();
-            let field = if field == "." {
-                "(top level)".to_string()
-            } else {
-                field
-            };
-            CaseError::Parse {
-                path: path.to_string(),
-                location,
-                field,
-                reason,
-            }
+            let field = if field == "." { "(top level)".to_string() } else { field };
+            CaseError::Parse { path: path.to_string(), location, field, reason }
         })?;
         case.validate().map_err(|e| e.with_path(path))?;
         Ok(case)
@@ -654,10 +613,8 @@ impl Case {
     /// Read, parse and validate a case file.
     pub fn load(path: &Path) -> Result<Self, CaseError> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| CaseError::Io {
-            path: p.clone(),
-            reason: e.to_string(),
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| CaseError::Io { path: p.clone(), reason: e.to_string() })?;
         Self::from_toml_str(&text, &p)
     }
 
@@ -683,11 +640,7 @@ impl Case {
             }
         }
         if self.case.name.trim().is_empty() {
-            return Err(CaseError::range(
-                "case.name",
-                "\"\"",
-                "a non-empty robot name",
-            ));
+            return Err(CaseError::range("case.name", "\"\"", "a non-empty robot name"));
         }
         positive("fluid.density", self.fluid.density)?;
         positive("fluid.viscosity", self.fluid.viscosity)?;
@@ -708,11 +661,7 @@ impl Case {
             positive("tail.envelope_width", w)?;
         }
         if !self.tail.phase_deg.is_finite() {
-            return Err(CaseError::range(
-                "tail.phase_deg",
-                self.tail.phase_deg,
-                "a finite angle in degrees",
-            ));
+            return Err(CaseError::range("tail.phase_deg", self.tail.phase_deg, "a finite angle in degrees"));
         }
         non_negative("placement.offset", self.placement.offset)?;
 
@@ -744,10 +693,7 @@ impl Case {
             return Err(CaseError::range(
                 "tail.filament_radius",
                 self.tail.filament_radius,
-                format!(
-                    "< body.radius = {} (the tail is attached to the body's rear face)",
-                    fmt_num(self.body.radius)
-                ),
+                format!("< body.radius = {} (the tail is attached to the body's rear face)", fmt_num(self.body.radius)),
             ));
         }
         let half_body = self.body.total_length();
@@ -765,22 +711,12 @@ impl Case {
         let rft = &self.rft;
         positive("rft.tuned_viscosity", rft.tuned_viscosity)?;
         positive("rft.lighthill.axial_drag", rft.lighthill.drag.axial_drag)?;
-        positive(
-            "rft.lighthill.rotational_drag",
-            rft.lighthill.drag.rotational_drag,
-        )?;
+        positive("rft.lighthill.rotational_drag", rft.lighthill.drag.rotational_drag)?;
         if let Some(mu) = rft.lighthill.thesis_viscosity {
             positive("rft.lighthill.thesis_viscosity", mu)?;
         }
-        if !(rft.lighthill.periods.is_finite()
-            && rft.lighthill.periods >= 1.0
-            && rft.lighthill.periods <= 1000.0)
-        {
-            return Err(CaseError::range(
-                "rft.lighthill.periods",
-                rft.lighthill.periods,
-                "1 to 1000",
-            ));
+        if !(rft.lighthill.periods.is_finite() && rft.lighthill.periods >= 1.0 && rft.lighthill.periods <= 1000.0) {
+            return Err(CaseError::range("rft.lighthill.periods", rft.lighthill.periods, "1 to 1000"));
         }
         positive("rft.lauga.axial_drag", rft.lauga.drag.axial_drag)?;
         positive("rft.lauga.rotational_drag", rft.lauga.drag.rotational_drag)?;
@@ -801,18 +737,10 @@ impl Case {
             && rft.trajectory_revolutions > 0.0
             && rft.trajectory_revolutions <= 1e6)
         {
-            return Err(CaseError::range(
-                "rft.trajectory_revolutions",
-                rft.trajectory_revolutions,
-                "> 0 and <= 1e6",
-            ));
+            return Err(CaseError::range("rft.trajectory_revolutions", rft.trajectory_revolutions, "> 0 and <= 1e6"));
         }
         if self.solver.phases == 0 || self.solver.phases > 360 {
-            return Err(CaseError::range(
-                "solver.phases",
-                self.solver.phases,
-                "1 to 360",
-            ));
+            return Err(CaseError::range("solver.phases", self.solver.phases, "1 to 360"));
         }
         Ok(())
     }
@@ -840,14 +768,9 @@ fn line_col(text: &str, byte: usize) -> (usize, usize) {
 /// each folder so that runs are deterministic.
 pub fn collect_case_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CaseError> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), CaseError> {
-        let io = |e: std::io::Error| CaseError::Io {
-            path: dir.display().to_string(),
-            reason: e.to_string(),
-        };
-        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-            .map_err(io)?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .collect();
+        let io = |e: std::io::Error| CaseError::Io { path: dir.display().to_string(), reason: e.to_string() };
+        let mut entries: Vec<PathBuf> =
+            std::fs::read_dir(dir).map_err(io)?.filter_map(|e| e.ok().map(|e| e.path())).collect();
         entries.sort();
         for p in entries {
             if p.is_dir() {
@@ -869,10 +792,7 @@ pub fn collect_case_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CaseError>
         } else if input.exists() {
             out.push(input.clone());
         } else {
-            return Err(CaseError::Io {
-                path: input.display().to_string(),
-                reason: "no such file or folder".into(),
-            });
+            return Err(CaseError::Io { path: input.display().to_string(), reason: "no such file or folder".into() });
         }
     }
     Ok(out)
@@ -884,16 +804,9 @@ pub fn load_cases(inputs: &[PathBuf]) -> Result<Vec<(PathBuf, Case)>, CaseError>
     let files = collect_case_files(inputs)?;
     if files.is_empty() {
         return Err(CaseError::Io {
-            path: inputs
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
+            path: inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "),
             reason: "no .toml case files found".into(),
         });
     }
-    files
-        .into_iter()
-        .map(|p| Case::load(&p).map(|c| (p, c)))
-        .collect()
+    files.into_iter().map(|p| Case::load(&p).map(|c| (p, c))).collect()
 }

@@ -15,15 +15,12 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::fmt::Write;
 
-use crate::plot::{Chart, Series, XAxis};
+use crate::plot::{Chart, ErrorBar, Series, XAxis};
 use crate::record::{wave_speed, ResultRecord};
 use crate::reference::{Table, TableError};
 
 /// Length unit of the thesis' non-dimensionalisation, m.
 const D: f64 = 0.01;
-
-/// A value with an optional error bar (low, high).
-pub type Value = Option<(f64, Option<(f64, f64)>)>;
 
 /// One robot of one source.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -35,7 +32,7 @@ pub struct Point {
     /// Tail frequency, Hz.
     pub f_hz: f64,
     /// Values by quantity.
-    pub values: BTreeMap<Quantity, (f64, Option<(f64, f64)>)>,
+    pub values: BTreeMap<Quantity, (f64, ErrorBar)>,
 }
 
 /// The compared quantities.
@@ -57,14 +54,8 @@ pub enum Quantity {
 
 impl Quantity {
     /// All quantities, in table order.
-    pub const ALL: [Quantity; 6] = [
-        Quantity::U,
-        Quantity::Omega,
-        Quantity::UOverV,
-        Quantity::UStar,
-        Quantity::OmegaStar,
-        Quantity::QStar,
-    ];
+    pub const ALL: [Quantity; 6] =
+        [Quantity::U, Quantity::Omega, Quantity::UOverV, Quantity::UStar, Quantity::OmegaStar, Quantity::QStar];
 
     /// Column name.
     pub fn key(self) -> &'static str {
@@ -104,25 +95,16 @@ pub struct Source {
 
 impl Point {
     fn new(b: f64, l: f64, f: f64) -> Self {
-        Self {
-            amplitude_mm: b,
-            wavelength_mm: l,
-            f_hz: f,
-            values: BTreeMap::new(),
-        }
+        Self { amplitude_mm: b, wavelength_mm: l, f_hz: f, values: BTreeMap::new() }
     }
-    fn set(&mut self, q: Quantity, v: f64, e: Option<(f64, f64)>) {
+    fn set(&mut self, q: Quantity, v: f64, e: ErrorBar) {
         if v.is_finite() {
             self.values.insert(q, (v, e));
         }
     }
     /// Fill the quantities derivable from U and Omega in SI.
     fn derive_from_si(&mut self) {
-        let (f, b, l) = (
-            self.f_hz,
-            self.amplitude_mm * 1e-3,
-            self.wavelength_mm * 1e-3,
-        );
+        let (f, b, l) = (self.f_hz, self.amplitude_mm * 1e-3, self.wavelength_mm * 1e-3);
         if let Some(&(u, e)) = self.values.get(&Quantity::U) {
             let scale = |s: f64| e.map(|(lo, hi)| (lo * s, hi * s));
             let v = wave_speed(f, b, l);
@@ -131,29 +113,17 @@ impl Point {
         }
         if let Some(&(w, e)) = self.values.get(&Quantity::Omega) {
             let s = 2.0 * PI / f;
-            self.set(
-                Quantity::OmegaStar,
-                w * s,
-                e.map(|(lo, hi)| (lo * s, hi * s)),
-            );
+            self.set(Quantity::OmegaStar, w * s, e.map(|(lo, hi)| (lo * s, hi * s)));
         }
     }
     /// Fill SI quantities from the non-dimensional ones.
     fn derive_from_star(&mut self) {
-        let (f, b, l) = (
-            self.f_hz,
-            self.amplitude_mm * 1e-3,
-            self.wavelength_mm * 1e-3,
-        );
+        let (f, b, l) = (self.f_hz, self.amplitude_mm * 1e-3, self.wavelength_mm * 1e-3);
         if let Some(&(u, e)) = self.values.get(&Quantity::UStar) {
             let s = f * D;
             self.set(Quantity::U, u * s, e.map(|(lo, hi)| (lo * s, hi * s)));
             let v = wave_speed(f, b, l);
-            self.set(
-                Quantity::UOverV,
-                u * s / v,
-                e.map(|(lo, hi)| (lo * s / v, hi * s / v)),
-            );
+            self.set(Quantity::UOverV, u * s / v, e.map(|(lo, hi)| (lo * s / v, hi * s / v)));
         }
         if let Some(&(w, e)) = self.values.get(&Quantity::OmegaStar) {
             let s = f / (2.0 * PI);
@@ -177,11 +147,7 @@ pub fn sources_from_records(records: &[ResultRecord]) -> Vec<Source> {
         }
         match out.iter_mut().find(|s| s.label == r.model) {
             Some(s) => s.points.push((r.case.clone(), p)),
-            None => out.push(Source {
-                label: r.model.clone(),
-                reference: false,
-                points: vec![(r.case.clone(), p)],
-            }),
+            None => out.push(Source { label: r.model.clone(), reference: false, points: vec![(r.case.clone(), p)] }),
         }
     }
     out
@@ -192,18 +158,10 @@ pub fn sources_from_table(t: &Table) -> Result<Vec<Source>, TableError> {
     let get = |k: &str, c: &str| t.number(k, c);
     let mut out = Vec::new();
     if t.has("Omega_std_hz") {
-        let mut s = Source {
-            label: format!("experiment ({})", t.name),
-            reference: true,
-            points: vec![],
-        };
+        let mut s = Source { label: format!("experiment ({})", t.name), reference: true, points: vec![] };
         for k in t.keys() {
             let f = get(k, "f_hz")?.unwrap_or(f64::NAN);
-            let mut p = Point::new(
-                get(k, "amplitude_mm")?.unwrap_or(0.0),
-                get(k, "wavelength_mm")?.unwrap_or(0.0),
-                f,
-            );
+            let mut p = Point::new(get(k, "amplitude_mm")?.unwrap_or(0.0), get(k, "wavelength_mm")?.unwrap_or(0.0), f);
             if let (Some(u), Some(sd)) = (get(k, "U_m_s")?, get(k, "U_std_m_s")?) {
                 p.set(Quantity::U, u, Some((u - sd, u + sd)));
             }
@@ -215,22 +173,14 @@ pub fn sources_from_table(t: &Table) -> Result<Vec<Source>, TableError> {
         }
         out.push(s);
     } else if t.has("U_rft_m_s") {
-        for (label, uc, wc) in [
-            ("thesis RFT", "U_rft_m_s", "Omega_rft_hz"),
-            ("thesis RFTwall", "U_rftwall_m_s", "Omega_rftwall_hz"),
-        ] {
-            let mut s = Source {
-                label: label.to_string(),
-                reference: true,
-                points: vec![],
-            };
+        for (label, uc, wc) in
+            [("thesis RFT", "U_rft_m_s", "Omega_rft_hz"), ("thesis RFTwall", "U_rftwall_m_s", "Omega_rftwall_hz")]
+        {
+            let mut s = Source { label: label.to_string(), reference: true, points: vec![] };
             for k in t.keys() {
                 let f = get(k, "f_hz")?.unwrap_or(f64::NAN);
-                let mut p = Point::new(
-                    get(k, "amplitude_mm")?.unwrap_or(0.0),
-                    get(k, "wavelength_mm")?.unwrap_or(0.0),
-                    f,
-                );
+                let mut p =
+                    Point::new(get(k, "amplitude_mm")?.unwrap_or(0.0), get(k, "wavelength_mm")?.unwrap_or(0.0), f);
                 if let Some(u) = get(k, uc)? {
                     p.set(Quantity::U, u, None);
                 }
@@ -243,22 +193,14 @@ pub fn sources_from_table(t: &Table) -> Result<Vec<Source>, TableError> {
             out.push(s);
         }
     } else if t.has("U_avg") {
-        let mut s = Source {
-            label: format!("COMSOL ({})", t.name),
-            reference: true,
-            points: vec![],
-        };
+        let mut s = Source { label: format!("COMSOL ({})", t.name), reference: true, points: vec![] };
         for k in t.keys() {
             if t.flag(k).is_some_and(|f| f.contains("duplicate")) {
                 continue;
             }
             let f = get(k, "f")?.unwrap_or(f64::NAN);
-            let mut p = Point::new(
-                get(k, "B")?.unwrap_or(0.0) * 10.0,
-                get(k, "lambda")?.unwrap_or(0.0) * 10.0,
-                f,
-            );
-            let minmax = |c: &str| -> Result<Option<(f64, Option<(f64, f64)>)>, TableError> {
+            let mut p = Point::new(get(k, "B")?.unwrap_or(0.0) * 10.0, get(k, "lambda")?.unwrap_or(0.0) * 10.0, f);
+            let minmax = |c: &str| -> Result<Option<(f64, ErrorBar)>, TableError> {
                 let avg = get(k, &format!("{c}_avg"))?;
                 let lo = get(k, &format!("{c}_min"))?;
                 let hi = get(k, &format!("{c}_max"))?;
@@ -314,11 +256,7 @@ fn lookup<'a>(s: &'a Source, case: &str) -> Option<&'a Point> {
 /// compared with every reference).
 pub fn report(title: &str, sources: &[Source]) -> Report {
     let mut cases: Vec<String> = Vec::new();
-    for s in sources
-        .iter()
-        .filter(|s| s.reference)
-        .chain(sources.iter().filter(|s| !s.reference))
-    {
+    for s in sources.iter().filter(|s| s.reference).chain(sources.iter().filter(|s| !s.reference)) {
         for (c, _) in &s.points {
             if !cases.contains(c) {
                 cases.push(c.clone());
@@ -339,50 +277,55 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
         let rs: Vec<&&Source> = results.iter().filter(|s| has(s)).collect();
         let fs: Vec<&&Source> = refs.iter().filter(|s| has(s)).collect();
         let _ = writeln!(md, "## {}\n", q.label());
+        let value = |s: &Source, c: &str| lookup(s, c).and_then(|p| p.values.get(&q)).map(|x| x.0);
+        // Values of every source side by side ...
         let mut head = String::from("| case |");
         let mut rule = String::from("|---|");
         for s in &present {
             head.push_str(&format!(" {} |", s.label));
             rule.push_str("---:|");
         }
-        for r in &rs {
-            for f in &fs {
-                head.push_str(&format!(" {} vs {} |", r.label, f.label));
-                rule.push_str("---:|");
-            }
-        }
         let _ = writeln!(md, "{head}\n{rule}");
         for c in &cases {
             let mut row = format!("| {c} |");
             for s in &present {
-                match lookup(s, c).and_then(|p| p.values.get(&q)) {
-                    Some((v, _)) => row.push_str(&format!(" {} |", fmt(*v))),
+                match value(s, c) {
+                    Some(v) => row.push_str(&format!(" {} |", fmt(v))),
                     None => row.push_str(" |"),
-                }
-            }
-            for r in &rs {
-                for f in &fs {
-                    let rv = lookup(r, c).and_then(|p| p.values.get(&q)).map(|x| x.0);
-                    let fv = lookup(f, c).and_then(|p| p.values.get(&q)).map(|x| x.0);
-                    match (rv, fv) {
-                        (Some(a), Some(b)) if b != 0.0 => {
-                            let d = (a - b) / b;
-                            row.push_str(&format!(" {:+.2} % |", 100.0 * d));
-                            let _ = writeln!(
-                                csv,
-                                "{c},{},{},{a:e},{},{b:e},{d:e}",
-                                q.key(),
-                                r.label,
-                                f.label
-                            );
-                        }
-                        _ => row.push_str(" |"),
-                    }
                 }
             }
             let _ = writeln!(md, "{row}");
         }
         md.push('\n');
+        // ... then, per reference, the relative difference of every result from it.
+        for f in &fs {
+            if rs.is_empty() {
+                break;
+            }
+            let _ = writeln!(md, "Relative difference from {}:\n", f.label);
+            let mut head = String::from("| case |");
+            let mut rule = String::from("|---|");
+            for r in &rs {
+                head.push_str(&format!(" {} |", r.label));
+                rule.push_str("---:|");
+            }
+            let _ = writeln!(md, "{head}\n{rule}");
+            for c in &cases {
+                let mut row = format!("| {c} |");
+                for r in &rs {
+                    match (value(r, c), value(f, c)) {
+                        (Some(a), Some(b)) if b != 0.0 => {
+                            let d = (a - b) / b;
+                            row.push_str(&format!(" {:+.2} % |", 100.0 * d));
+                            let _ = writeln!(csv, "{c},{},{},{a:e},{},{b:e},{d:e}", q.key(), r.label, f.label);
+                        }
+                        _ => row.push_str(" |"),
+                    }
+                }
+                let _ = writeln!(md, "{row}");
+            }
+            md.push('\n');
+        }
 
         let series = present
             .iter()
@@ -391,11 +334,7 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
                 points: cases
                     .iter()
                     .enumerate()
-                    .filter_map(|(i, c)| {
-                        lookup(s, c)
-                            .and_then(|p| p.values.get(&q))
-                            .map(|(v, e)| (i as f64, *v, *e))
-                    })
+                    .filter_map(|(i, c)| lookup(s, c).and_then(|p| p.values.get(&q)).map(|(v, e)| (i as f64, *v, *e)))
                     .collect(),
                 line: false,
             })
@@ -412,14 +351,8 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
     }
 
     // U/V against the tail's geometry (thesis Figures 5.7-5.9, 5.15-5.17).
-    let with_uv: Vec<&Source> = sources
-        .iter()
-        .filter(|s| {
-            s.points
-                .iter()
-                .any(|(_, p)| p.values.contains_key(&Quantity::UOverV))
-        })
-        .collect();
+    let with_uv: Vec<&Source> =
+        sources.iter().filter(|s| s.points.iter().any(|(_, p)| p.values.contains_key(&Quantity::UOverV))).collect();
     if !with_uv.is_empty() {
         let loglog = Chart {
             title: format!("{title}: log(U/V) against log(B/lambda)"),
@@ -435,9 +368,7 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
                         .points
                         .iter()
                         .filter_map(|(_, p)| {
-                            p.values
-                                .get(&Quantity::UOverV)
-                                .map(|(v, e)| (p.amplitude_mm / p.wavelength_mm, *v, *e))
+                            p.values.get(&Quantity::UOverV).map(|(v, e)| (p.amplitude_mm / p.wavelength_mm, *v, *e))
                         })
                         .collect(),
                     line: false,
@@ -451,8 +382,7 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
         ] {
             let mut series = Vec::new();
             for s in &with_uv {
-                let mut groups: BTreeMap<i64, Vec<(f64, f64, Option<(f64, f64)>)>> =
-                    BTreeMap::new();
+                let mut groups: BTreeMap<i64, Vec<(f64, f64, ErrorBar)>> = BTreeMap::new();
                 for (_, p) in &s.points {
                     if let Some((v, e)) = p.values.get(&Quantity::UOverV) {
                         let (key, x) = if by_amplitude {
@@ -460,10 +390,7 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
                         } else {
                             (p.wavelength_mm, p.amplitude_mm)
                         };
-                        groups
-                            .entry((key * 1000.0).round() as i64)
-                            .or_default()
-                            .push((x, *v, *e));
+                        groups.entry((key * 1000.0).round() as i64).or_default().push((x, *v, *e));
                     }
                 }
                 for (key, mut pts) in groups {
@@ -473,22 +400,11 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
                     } else {
                         format!("lambda = {} mm", key as f64 / 1000.0)
                     };
-                    series.push(Series {
-                        label: format!("{}, {g}", s.label),
-                        points: pts,
-                        line: true,
-                    });
+                    series.push(Series { label: format!("{}, {g}", s.label), points: pts, line: true });
                 }
             }
             let chart = Chart {
-                title: format!(
-                    "{title}: U/V against {}",
-                    if by_amplitude {
-                        "wavelength"
-                    } else {
-                        "amplitude"
-                    }
-                ),
+                title: format!("{title}: U/V against {}", if by_amplitude { "wavelength" } else { "amplitude" }),
                 x_label: xlabel.into(),
                 y_label: "U / V".into(),
                 x_axis: XAxis::Linear,
@@ -498,9 +414,5 @@ pub fn report(title: &str, sources: &[Source]) -> Report {
             plots.push((file.into(), chart.to_svg()));
         }
     }
-    Report {
-        markdown: md,
-        csv,
-        plots,
-    }
+    Report { markdown: md, csv, plots }
 }

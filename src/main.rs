@@ -1,5 +1,6 @@
 //! The `helisim` command line.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -99,6 +100,10 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            // A closed pipe (`helisim rft ... | head`) is the reader's choice, not an error.
+            if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) {
+                return ExitCode::SUCCESS;
+            }
             if let Some(ce) = e.downcast_ref::<CaseError>() {
                 eprintln!("error: {ce}");
                 return ExitCode::from(2);
@@ -110,32 +115,18 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<()> {
+    let stdout = std::io::stdout();
+    let mut so = stdout.lock();
     match cli.command {
-        Command::Rft {
-            inputs,
-            variant,
-            coefficients,
-            body_drag,
-            json,
-            trajectory,
-        } => {
+        Command::Rft { inputs, variant, coefficients, body_drag, json, trajectory } => {
             let cases = load_cases(&inputs)?;
             let mut lines = Vec::new();
             if !json {
-                println!(
+                writeln!(
+                    so,
                     "{:<8} {:<20} {:<26} {:>9} {:>12} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8}",
-                    "case",
-                    "set",
-                    "model",
-                    "f [Hz]",
-                    "U [m/s]",
-                    "Omega[Hz]",
-                    "U*",
-                    "Omega*",
-                    "Cn",
-                    "Ct",
-                    "U/V"
-                );
+                    "case", "set", "model", "f [Hz]", "U [m/s]", "Omega[Hz]", "U*", "Omega*", "Cn", "Ct", "U/V"
+                )?;
             }
             for (path, case) in &cases {
                 let mut opts = rft::RftOptions::from_case(case);
@@ -160,9 +151,10 @@ fn run(cli: Cli) -> Result<()> {
                 let sol = rft::solve(case, opts).with_context(|| format!("{}", path.display()))?;
                 let rec = sol.to_record(case);
                 if json {
-                    println!("{}", serde_json::to_string(&rec)?);
+                    writeln!(so, "{}", serde_json::to_string(&rec)?)?;
                 } else {
-                    println!(
+                    writeln!(
+                        so,
                         "{:<8} {:<20} {:<26} {:>9.4} {:>12.4e} {:>10.5} {:>10.5} {:>10.5} {:>9.4} {:>9.4} {:>8.4}",
                         rec.case,
                         rec.set,
@@ -175,7 +167,7 @@ fn run(cli: Cli) -> Result<()> {
                         rec.cn.unwrap_or(f64::NAN),
                         rec.ct.unwrap_or(f64::NAN),
                         rec.u_over_v
-                    );
+                    )?;
                 }
                 if let Some(dir) = &trajectory {
                     let revs = case.rft.trajectory_revolutions;
@@ -197,8 +189,7 @@ fn run(cli: Cli) -> Result<()> {
                         rec.model
                     ));
                     lines.push(file.clone());
-                    atomic::write(&file, csv.as_bytes())
-                        .with_context(|| format!("writing {}", file.display()))?;
+                    atomic::write(&file, csv.as_bytes()).with_context(|| format!("writing {}", file.display()))?;
                 }
             }
             for f in lines {
@@ -206,39 +197,23 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Compare {
-            results,
-            references,
-            out,
-            title,
-        } => {
+        Command::Compare { results, references, out, title } => {
             let mut records = Vec::new();
             for p in &results {
-                let text = std::fs::read_to_string(p)
-                    .with_context(|| format!("reading {}", p.display()))?;
-                records.extend(
-                    record::parse_json_lines(&text, &p.display().to_string())
-                        .map_err(anyhow::Error::msg)?,
-                );
+                let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+                records.extend(record::parse_json_lines(&text, &p.display().to_string()).map_err(anyhow::Error::msg)?);
             }
             let mut sources = compare::sources_from_records(&records);
             for r in &references {
                 let table = if Path::new(r).exists() {
-                    let text =
-                        std::fs::read_to_string(r).with_context(|| format!("reading {r}"))?;
-                    let stem = Path::new(r)
-                        .file_stem()
-                        .map(|s| s.to_string_lossy().into_owned())
-                        .unwrap_or_default();
+                    let text = std::fs::read_to_string(r).with_context(|| format!("reading {r}"))?;
+                    let stem = Path::new(r).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
                     reference::Table::parse(&stem, &text)?
                 } else {
                     reference::Table::builtin(r)?
                 };
                 let s = compare::sources_from_table(&table)?;
-                anyhow::ensure!(
-                    !s.is_empty(),
-                    "{r}: not a recognised reference table (experiments, rft or comsol)"
-                );
+                anyhow::ensure!(!s.is_empty(), "{r}: not a recognised reference table (experiments, rft or comsol)");
                 sources.extend(s);
             }
             let rep = compare::report(&title, &sources);
@@ -247,12 +222,8 @@ fn run(cli: Cli) -> Result<()> {
             for (name, svg) in &rep.plots {
                 atomic::write(&out.join(name), svg.as_bytes())?;
             }
-            print!("{}", rep.markdown);
-            eprintln!(
-                "wrote {} (comparison.md, comparison.csv, {} plots)",
-                out.display(),
-                rep.plots.len()
-            );
+            write!(so, "{}", rep.markdown)?;
+            eprintln!("wrote {} (comparison.md, comparison.csv, {} plots)", out.display(), rep.plots.len());
             Ok(())
         }
         Command::Cases { out } => {
@@ -266,7 +237,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Check { inputs } => {
             let cases = load_cases(&inputs)?;
-            println!("{} case files are valid", cases.len());
+            writeln!(so, "{} case files are valid", cases.len())?;
             Ok(())
         }
     }

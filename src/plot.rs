@@ -14,13 +14,16 @@ pub enum XAxis {
     Log,
 }
 
+/// An optional `(low, high)` error bar.
+pub type ErrorBar = Option<(f64, f64)>;
+
 /// One data series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     /// Legend label.
     pub label: String,
     /// Points `(x, y, optional (low, high) error bar)`.
-    pub points: Vec<(f64, f64, Option<(f64, f64)>)>,
+    pub points: Vec<(f64, f64, ErrorBar)>,
     /// Join the points with a line.
     pub line: bool,
 }
@@ -42,9 +45,7 @@ pub struct Chart {
     pub series: Vec<Series>,
 }
 
-const COLORS: [&str; 8] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
-];
+const COLORS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
 const W: f64 = 760.0;
 const H: f64 = 460.0;
 const LEFT: f64 = 80.0;
@@ -56,11 +57,7 @@ fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let span = (hi - lo).max(1e-300);
     let raw = span / 6.0;
     let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
     let mut t = (lo / step).ceil() * step;
     let mut out = Vec::new();
     while t <= hi + 1e-9 * step {
@@ -84,9 +81,7 @@ fn fmt_tick(v: f64) -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 impl Chart {
@@ -101,10 +96,7 @@ impl Chart {
         };
         let ty = |y: f64| if self.y_log { y.log10() } else { y };
         let ok = |x: f64, y: f64| {
-            x.is_finite()
-                && y.is_finite()
-                && (self.x_axis != XAxis::Log || x > 0.0)
-                && (!self.y_log || y > 0.0)
+            x.is_finite() && y.is_finite() && (self.x_axis != XAxis::Log || x > 0.0) && (!self.y_log || y > 0.0)
         };
         let mut xs = Vec::new();
         let mut ys = Vec::new();
@@ -127,15 +119,12 @@ impl Chart {
         }
         let (mut x0, mut x1) = match &self.x_axis {
             XAxis::Categories(c) => (-0.5, c.len() as f64 - 0.5),
-            _ => (
-                xs.iter().cloned().fold(f64::INFINITY, f64::min),
-                xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-            ),
+            _ => {
+                (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
+            }
         };
-        let (mut y0, mut y1) = (
-            ys.iter().cloned().fold(f64::INFINITY, f64::min),
-            ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-        );
+        let (mut y0, mut y1) =
+            (ys.iter().cloned().fold(f64::INFINITY, f64::min), ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
         if !x0.is_finite() {
             (x0, x1) = (0.0, 1.0);
         }
@@ -147,11 +136,7 @@ impl Chart {
             y0 = 0.0;
         }
         let pad = |a: f64, b: f64| {
-            let d = if (b - a).abs() < 1e-300 {
-                a.abs().max(1.0) * 0.1
-            } else {
-                (b - a) * 0.06
-            };
+            let d = if (b - a).abs() < 1e-300 { a.abs().max(1.0) * 0.1 } else { (b - a) * 0.06 };
             (a - d, b + d)
         };
         if !matches!(self.x_axis, XAxis::Categories(_)) {
@@ -175,18 +160,11 @@ impl Chart {
             LEFT + pw / 2.0,
             esc(&self.title)
         );
-        let _ = writeln!(
-            s,
-            r##"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="#333"/>"##
-        );
+        let _ = writeln!(s, r##"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="#333"/>"##);
         // y ticks
         for t in nice_ticks(y0, y1) {
             let y = py(t);
-            let label = if self.y_log {
-                fmt_tick(10f64.powf(t))
-            } else {
-                fmt_tick(t)
-            };
+            let label = if self.y_log { fmt_tick(10f64.powf(t)) } else { fmt_tick(t) };
             let _ = writeln!(
                 s,
                 r##"<line x1="{LEFT}" x2="{}" y1="{y:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{label}</text>"##,
@@ -212,11 +190,7 @@ impl Chart {
             _ => {
                 for t in nice_ticks(x0, x1) {
                     let x = px(t);
-                    let label = if self.x_axis == XAxis::Log {
-                        fmt_tick(10f64.powf(t))
-                    } else {
-                        fmt_tick(t)
-                    };
+                    let label = if self.x_axis == XAxis::Log { fmt_tick(10f64.powf(t)) } else { fmt_tick(t) };
                     let _ = writeln!(
                         s,
                         r##"<line x1="{x:.1}" x2="{x:.1}" y1="{TOP}" y2="{}" stroke="#eee"/><text x="{x:.1}" y="{}" text-anchor="middle">{label}</text>"##,
@@ -245,11 +219,8 @@ impl Chart {
         for (k, ser) in self.series.iter().enumerate() {
             let color = COLORS[k % COLORS.len()];
             // Dodge categorical series sideways so error bars do not overlap.
-            let dodge = if matches!(self.x_axis, XAxis::Categories(_)) {
-                (k as f64 - (n - 1.0) / 2.0) * 0.08
-            } else {
-                0.0
-            };
+            let dodge =
+                if matches!(self.x_axis, XAxis::Categories(_)) { (k as f64 - (n - 1.0) / 2.0) * 0.08 } else { 0.0 };
             let pts: Vec<(f64, f64)> = ser
                 .points
                 .iter()
@@ -282,10 +253,7 @@ impl Chart {
                         );
                     }
                 }
-                let _ = writeln!(
-                    s,
-                    r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="3.5" fill="{color}"/>"#
-                );
+                let _ = writeln!(s, r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="3.5" fill="{color}"/>"#);
             }
             let ly = TOP + 14.0 + 20.0 * k as f64;
             let lx = LEFT + pw + 14.0;

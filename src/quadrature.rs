@@ -1,5 +1,6 @@
 //! One-dimensional quadrature used by the resistive-force-theory integrals.
 
+#[allow(clippy::excessive_precision)]
 /// Nodes and weights of the 8-point Gauss-Legendre rule on [-1, 1].
 const GL8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_3, 0.101_228_536_290_376_3),

@@ -6,34 +6,13 @@ use std::collections::BTreeMap;
 /// A reference table by name.
 pub const TABLES: [(&str, &str); 8] = [
     ("robots", include_str!("../cases/reference/robots.csv")),
-    (
-        "experiments_channel1",
-        include_str!("../cases/reference/experiments_channel1.csv"),
-    ),
-    (
-        "experiments_channel2",
-        include_str!("../cases/reference/experiments_channel2.csv"),
-    ),
-    (
-        "rft_channel1",
-        include_str!("../cases/reference/rft_channel1.csv"),
-    ),
-    (
-        "rft_channel2",
-        include_str!("../cases/reference/rft_channel2.csv"),
-    ),
-    (
-        "comsol_channel1_center",
-        include_str!("../cases/reference/comsol_channel1_center.csv"),
-    ),
-    (
-        "comsol_channel1_offcenter",
-        include_str!("../cases/reference/comsol_channel1_offcenter.csv"),
-    ),
-    (
-        "comsol_channel2_center",
-        include_str!("../cases/reference/comsol_channel2_center.csv"),
-    ),
+    ("experiments_channel1", include_str!("../cases/reference/experiments_channel1.csv")),
+    ("experiments_channel2", include_str!("../cases/reference/experiments_channel2.csv")),
+    ("rft_channel1", include_str!("../cases/reference/rft_channel1.csv")),
+    ("rft_channel2", include_str!("../cases/reference/rft_channel2.csv")),
+    ("comsol_channel1_center", include_str!("../cases/reference/comsol_channel1_center.csv")),
+    ("comsol_channel1_offcenter", include_str!("../cases/reference/comsol_channel1_offcenter.csv")),
+    ("comsol_channel2_center", include_str!("../cases/reference/comsol_channel2_center.csv")),
 ];
 
 /// Errors reading a table.
@@ -111,14 +90,8 @@ fn split_csv_line(line: &str) -> Vec<String> {
 impl Table {
     /// Parse CSV text.
     pub fn parse(name: &str, text: &str) -> Result<Self, TableError> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let header = lines
-            .next()
-            .map(|(_, l)| split_csv_line(l))
-            .unwrap_or_default();
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let header = lines.next().map(|(_, l)| split_csv_line(l)).unwrap_or_default();
         let mut rows = Vec::new();
         for (i, l) in lines {
             let r = split_csv_line(l);
@@ -132,20 +105,12 @@ impl Table {
             }
             rows.push(r);
         }
-        Ok(Self {
-            name: name.to_string(),
-            header,
-            rows,
-        })
+        Ok(Self { name: name.to_string(), header, rows })
     }
 
     /// A built-in table by name.
     pub fn builtin(name: &str) -> Result<Self, TableError> {
-        let text = TABLES
-            .iter()
-            .find(|(n, _)| *n == name)
-            .ok_or_else(|| TableError::Unknown(name.into()))?
-            .1;
+        let text = TABLES.iter().find(|(n, _)| *n == name).ok_or_else(|| TableError::Unknown(name.into()))?.1;
         Self::parse(name, text)
     }
 
@@ -154,10 +119,7 @@ impl Table {
         self.header
             .iter()
             .position(|h| h == column)
-            .ok_or_else(|| TableError::MissingColumn {
-                table: self.name.clone(),
-                column: column.into(),
-            })
+            .ok_or_else(|| TableError::MissingColumn { table: self.name.clone(), column: column.into() })
     }
 
     /// Whether a column exists.
@@ -169,13 +131,7 @@ impl Table {
     pub fn records(&self) -> Vec<BTreeMap<&str, &str>> {
         self.rows
             .iter()
-            .map(|r| {
-                self.header
-                    .iter()
-                    .map(String::as_str)
-                    .zip(r.iter().map(String::as_str))
-                    .collect()
-            })
+            .map(|r| self.header.iter().map(String::as_str).zip(r.iter().map(String::as_str)).collect())
             .collect()
     }
 
@@ -204,11 +160,7 @@ impl Table {
     /// The `flag` cell of a row, if the table has one and it is not empty.
     pub fn flag(&self, key: &str) -> Option<&str> {
         let c = self.column("flag").ok()?;
-        self.rows
-            .iter()
-            .find(|r| r[0] == key)
-            .map(|r| r[c].as_str())
-            .filter(|s| !s.is_empty())
+        self.rows.iter().find(|r| r[0] == key).map(|r| r[c].as_str()).filter(|s| !s.is_empty())
     }
 }
 

@@ -9,18 +9,9 @@ use crate::util::{repo, MINIMAL_CASE};
 #[test]
 fn checked_in_case_files_are_what_the_catalogue_generates() {
     for case in catalogue::thesis_cases().unwrap() {
-        let p = repo()
-            .join("cases")
-            .join(case.case.set.as_str())
-            .join(catalogue::file_name(&case));
-        let text = std::fs::read_to_string(&p)
-            .unwrap_or_else(|e| panic!("{}: {e} (run `helisim cases`)", p.display()));
-        assert_eq!(
-            text,
-            catalogue::render(&case),
-            "{} is stale: run `helisim cases --out cases`",
-            p.display()
-        );
+        let p = repo().join("cases").join(case.case.set.as_str()).join(catalogue::file_name(&case));
+        let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e} (run `helisim cases`)", p.display()));
+        assert_eq!(text, catalogue::render(&case), "{} is stale: run `helisim cases --out cases`", p.display());
     }
 }
 
@@ -98,18 +89,12 @@ fn tail_reaching_the_wall_is_rejected_before_anything_runs() {
     let e = error_of(&MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.76"));
     assert_one_line_naming(&e, &["tail.amplitude", "1.76", "1.75", "wall"]);
     // With an offset the limit moves: 0.4 + 1.4 + 0.05 > 1.8.
-    let text = format!(
-        "{}\n[placement]\noffset = 0.4\n",
-        MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.4")
-    );
+    let text = format!("{}\n[placement]\noffset = 0.4\n", MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.4"));
     assert_one_line_naming(&error_of(&text), &["tail.amplitude", "1.35"]);
 }
 
 #[test]
 fn body_wider_than_the_channel_is_rejected() {
     let text = MINIMAL_CASE.replace("radius = 1.8", "radius = 0.7");
-    assert_one_line_naming(
-        &error_of(&text),
-        &["body.radius", "0.79", "< channel.radius"],
-    );
+    assert_one_line_naming(&error_of(&text), &["body.radius", "0.79", "< channel.radius"]);
 }

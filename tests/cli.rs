@@ -5,32 +5,11 @@ use crate::util::{case_path, helisim, tempdir, MINIMAL_CASE};
 #[test]
 fn rft_json_has_the_documented_keys() {
     let p = case_path("channel2-experiment", "B3*");
-    let out = helisim(&[
-        "rft",
-        "--json",
-        "--coefficients",
-        "lauga",
-        p.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = helisim(&["rft", "--json", "--coefficients", "lauga", p.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let line = String::from_utf8(out.stdout).unwrap();
     let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
-    for key in [
-        "case",
-        "set",
-        "model",
-        "U_m_s",
-        "Omega_hz",
-        "U_star",
-        "Omega_star",
-        "Cn",
-        "Ct",
-        "U_over_V",
-    ] {
+    for key in ["case", "set", "model", "U_m_s", "Omega_hz", "U_star", "Omega_star", "Cn", "Ct", "U_over_V"] {
         assert!(v.get(key).is_some(), "missing {key} in {v}");
     }
     assert_eq!(v["case"], "B3*");
@@ -45,12 +24,7 @@ fn rft_on_a_folder_runs_every_case_in_order() {
     let text = String::from_utf8(out.stdout).unwrap();
     let names: Vec<String> = text
         .lines()
-        .map(|l| {
-            serde_json::from_str::<serde_json::Value>(l).unwrap()["case"]
-                .as_str()
-                .unwrap()
-                .to_string()
-        })
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["case"].as_str().unwrap().to_string())
         .collect();
     assert_eq!(names.len(), 15);
     assert_eq!(names[0], "A2");
@@ -61,31 +35,15 @@ fn rft_on_a_folder_runs_every_case_in_order() {
 fn bad_case_exits_2_with_one_line_and_writes_nothing() {
     let dir = tempdir();
     let bad = dir.path().join("bad.toml");
-    std::fs::write(
-        &bad,
-        MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.9"),
-    )
-    .unwrap();
+    std::fs::write(&bad, MINIMAL_CASE.replace("amplitude = 0.2", "amplitude = 1.9")).unwrap();
     let good = case_path("channel1-experiment", "B3");
     let traj = dir.path().join("traj");
-    let out = helisim(&[
-        "rft",
-        good.to_str().unwrap(),
-        bad.to_str().unwrap(),
-        "--trajectory",
-        traj.to_str().unwrap(),
-    ]);
+    let out = helisim(&["rft", good.to_str().unwrap(), bad.to_str().unwrap(), "--trajectory", traj.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(
-        err.contains("tail.amplitude") && err.contains("1.9"),
-        "{err}"
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "computed before validating everything"
-    );
+    assert!(err.contains("tail.amplitude") && err.contains("1.9"), "{err}");
+    assert!(out.stdout.is_empty(), "computed before validating everything");
     assert!(!traj.exists(), "wrote output for a batch with a bad file");
 }
 
@@ -113,22 +71,15 @@ fn compare_writes_tables_and_plots() {
         "-o",
         report.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let md = std::fs::read_to_string(report.join("comparison.md")).unwrap();
-    assert!(md.contains("rft-thesis-lighthill vs thesis RFT"));
+    assert!(md.contains("Relative difference from thesis RFT"));
     assert!(md.contains("| B3 |"));
     let csv = std::fs::read_to_string(report.join("comparison.csv")).unwrap();
     assert!(csv.lines().count() > 15);
-    for plot in [
-        "U_m_s_by_robot.svg",
-        "Omega_hz_by_robot.svg",
-        "U_over_V_by_robot.svg",
-        "U_over_V_vs_B_over_lambda.svg",
-    ] {
+    for plot in
+        ["U_m_s_by_robot.svg", "Omega_hz_by_robot.svg", "U_over_V_by_robot.svg", "U_over_V_vs_B_over_lambda.svg"]
+    {
         let svg = std::fs::read_to_string(report.join(plot)).unwrap();
         assert!(svg.starts_with("<svg"), "{plot}");
     }
@@ -142,4 +93,29 @@ fn help_explains_the_commands() {
     for cmd in ["rft", "compare", "cases", "check"] {
         assert!(text.contains(cmd), "{cmd}");
     }
+}
+
+#[test]
+fn closed_stdout_is_not_a_panic() {
+    // `helisim rft cases | head -1` used to panic with "failed printing to stdout".
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    // 20 copies of the 55 cases print well over a pipe buffer (64 KiB), so the writer must
+    // meet the closed pipe.
+    let mut args = vec!["rft"];
+    args.extend(std::iter::repeat_n("cases", 20));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_helisim"))
+        .args(&args)
+        .current_dir(crate::util::repo())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    // The reader is dropped here, closing the pipe.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(out.status.success(), "{:?} {err}", out.status);
 }

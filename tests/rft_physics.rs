@@ -8,11 +8,7 @@ use meshing::{Envelope, Handedness, Helix};
 use crate::util::{load, rel};
 
 fn opts(variant: RftVariant, coefficients: Coefficients) -> RftOptions {
-    RftOptions {
-        variant,
-        coefficients,
-        body_drag: BodyDrag::Tuned,
-    }
+    RftOptions { variant, coefficients, body_drag: BodyDrag::Tuned }
 }
 
 const ALL: [(RftVariant, Coefficients); 4] = [
@@ -75,21 +71,12 @@ fn a_mirrored_swimmer_swims_the_same_way_with_reversed_rotations() {
     for (v, c) in ALL {
         let a = solve(&case, opts(v, c)).unwrap();
         let b = solve(&mirror, opts(v, c)).unwrap();
-        assert!(
-            a.forward_speed() > 0.0,
-            "{v:?} {c:?}: the swimmer must go nose first"
-        );
-        assert!(
-            a.body_rate() > 0.0,
-            "{v:?} {c:?}: the body must counter-rotate"
-        );
+        assert!(a.forward_speed() > 0.0, "{v:?} {c:?}: the swimmer must go nose first");
+        assert!(a.body_rate() > 0.0, "{v:?} {c:?}: the body must counter-rotate");
         assert!(rel(b.forward_speed(), a.forward_speed()).abs() < 1e-10);
         assert!(rel(b.body_rate(), a.body_rate()).abs() < 1e-10);
         assert_eq!(a.tail_rate, -b.tail_rate);
-        assert!(
-            (a.angular_velocity.x + b.angular_velocity.x).abs()
-                < 1e-10 * a.angular_velocity.x.abs()
-        );
+        assert!((a.angular_velocity.x + b.angular_velocity.x).abs() < 1e-10 * a.angular_velocity.x.abs());
     }
 }
 
@@ -134,10 +121,7 @@ fn prolate_body_drag_is_the_exact_spheroid_in_the_corrected_model() {
     let case = load("channel1-experiment", "B3");
     let s = solve(
         &case,
-        RftOptions {
-            body_drag: BodyDrag::Prolate,
-            ..opts(RftVariant::Corrected, Coefficients::Lighthill)
-        },
+        RftOptions { body_drag: BodyDrag::Prolate, ..opts(RftVariant::Corrected, Coefficients::Lighthill) },
     )
     .unwrap();
     let spheroid = helisim::rft::resistance::ProlateSpheroid { c: 0.02, a: 0.0079 }.exact(5.6);
@@ -170,15 +154,8 @@ fn corrected_trajectory_advances_on_a_helical_path() {
     let end = path.last().unwrap();
     // Mean advance along x within a few percent of U (the wobble tilts the axis a little).
     let mean = end.position.x / duration;
-    assert!(
-        rel(mean, s.forward_speed()).abs() < 0.05,
-        "{mean} {}",
-        s.forward_speed()
-    );
+    assert!(rel(mean, s.forward_speed()).abs() < 0.05, "{mean} {}", s.forward_speed());
     // The lateral excursion stays bounded (a helix around a straight mean path).
-    let max_r = path
-        .iter()
-        .map(|p| p.position.y.hypot(p.position.z))
-        .fold(0.0, f64::max);
+    let max_r = path.iter().map(|p| p.position.y.hypot(p.position.z)).fold(0.0, f64::max);
     assert!(max_r < 0.1 * end.position.x.abs());
 }

@@ -12,10 +12,7 @@ pub fn repo() -> &'static Path {
 
 /// The case file of `robot` (thesis name, `B3*` allowed) in `set`.
 pub fn case_path(set: &str, robot: &str) -> PathBuf {
-    repo()
-        .join("cases")
-        .join(set)
-        .join(format!("{}.toml", robot.replace('*', "star")))
+    repo().join("cases").join(set).join(format!("{}.toml", robot.replace('*', "star")))
 }
 
 /// Load a checked-in thesis case.
@@ -31,11 +28,7 @@ pub fn rel(a: f64, b: f64) -> f64 {
 
 /// Run the helisim binary.
 pub fn helisim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_helisim"))
-        .args(args)
-        .current_dir(repo())
-        .output()
-        .expect("helisim runs")
+    Command::new(env!("CARGO_BIN_EXE_helisim")).args(args).current_dir(repo()).output().expect("helisim runs")
 }
 
 /// A fresh, empty temporary folder, removed when dropped.

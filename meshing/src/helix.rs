@@ -37,15 +37,8 @@ pub enum HelixError {
 impl std::fmt::Display for HelixError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            HelixError::OutOfRange {
-                name,
-                value,
-                allowed,
-            } => {
-                write!(
-                    f,
-                    "helix parameter `{name}` = {value} is out of range ({allowed})"
-                )
+            HelixError::OutOfRange { name, value, allowed } => {
+                write!(f, "helix parameter `{name}` = {value} is out of range ({allowed})")
             }
         }
     }
@@ -131,11 +124,7 @@ impl Helix {
             if ok && value.is_finite() {
                 Ok(())
             } else {
-                Err(HelixError::OutOfRange {
-                    name,
-                    value,
-                    allowed,
-                })
+                Err(HelixError::OutOfRange { name, value, allowed })
             }
         };
         check("amplitude", amplitude, amplitude >= 0.0, ">= 0")?;
@@ -147,14 +136,7 @@ impl Helix {
             Envelope::Gaussian { width } => check("envelope width", width, width > 0.0, "> 0")?,
             Envelope::Uniform => {}
         }
-        Ok(Self {
-            amplitude,
-            wavelength,
-            length,
-            envelope,
-            handedness,
-            phase,
-        })
+        Ok(Self { amplitude, wavelength, length, envelope, handedness, phase })
     }
 
     /// Maximum amplitude `B_max`.
@@ -189,10 +171,7 @@ impl Helix {
     /// The same helix turned by `angle` about `+x` (the tail's rigid rotation).
     pub fn rotated(&self, angle: f64) -> Self {
         // A rotation by `angle` about +x adds `angle` to the polar angle of every point.
-        Self {
-            phase: self.phase + angle,
-            ..*self
-        }
+        Self { phase: self.phase + angle, ..*self }
     }
 
     /// Amplitude `B(s)` and its slope `dB/ds`.
@@ -217,11 +196,7 @@ impl Helix {
         let (b, db) = self.amplitude_at(s);
         let a = self.angle(s);
         let ka = self.handedness.chi() * self.wave_number();
-        Vector3::new(
-            -1.0,
-            db * a.cos() - b * ka * a.sin(),
-            db * a.sin() + b * ka * a.cos(),
-        )
+        Vector3::new(-1.0, db * a.cos() - b * ka * a.sin(), db * a.sin() + b * ka * a.cos())
     }
 
     /// Derivative with the envelope slope dropped, `(-1, -B k' sin, B k' cos)`: the tangent the
@@ -242,8 +217,7 @@ impl Helix {
     /// Effective length of an un-ramped helix, `sqrt((2 pi B)^2 + lambda^2) L / lambda`
     /// (thesis eq 3.81).
     pub fn effective_length(&self) -> f64 {
-        ((2.0 * PI * self.amplitude).powi(2) + self.wavelength.powi(2)).sqrt() * self.length
-            / self.wavelength
+        ((2.0 * PI * self.amplitude).powi(2) + self.wavelength.powi(2)).sqrt() * self.length / self.wavelength
     }
 }
 
@@ -257,12 +231,7 @@ const GL4: [(f64, f64); 4] = [
 
 /// Integral of `f` over `[a, b]` by `panels` equal panels of 4-point Gauss-Legendre
 /// (exact for cubics per panel; error O(h^8) for smooth integrands).
-pub fn gauss_legendre_composite(
-    a: f64,
-    b: f64,
-    panels: usize,
-    mut f: impl FnMut(f64) -> f64,
-) -> f64 {
+pub fn gauss_legendre_composite(a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> f64) -> f64 {
     let h = (b - a) / panels as f64;
     let mut sum = 0.0;
     for p in 0..panels {
@@ -284,10 +253,7 @@ mod tests {
 
     #[test]
     fn derivative_matches_finite_difference() {
-        for env in [
-            Envelope::Exponential { rate: 20.0 },
-            Envelope::Gaussian { width: 0.3 },
-        ] {
+        for env in [Envelope::Exponential { rate: 20.0 }, Envelope::Gaussian { width: 0.3 }] {
             let h = helix(env);
             for &s in &[0.05, 0.7, 2.3, 4.1] {
                 let eps = 1e-6;
@@ -313,8 +279,7 @@ mod tests {
             let e = 1e-3;
             let d1 = h.derivative(2.0);
             let d2 = (h.derivative(2.0 + e) - h.derivative(2.0 - e)) / (2.0 * e);
-            let d3 =
-                (h.derivative(2.0 + e) - 2.0 * h.derivative(2.0) + h.derivative(2.0 - e)) / (e * e);
+            let d3 = (h.derivative(2.0 + e) - 2.0 * h.derivative(2.0) + h.derivative(2.0 - e)) / (e * e);
             d1.cross(&d2).dot(&d3).signum()
         };
         let right = Helix::new(0.2, 1.6, 4.8, Envelope::Uniform, Handedness::Right, 0.0).unwrap();

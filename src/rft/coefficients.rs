@@ -50,18 +50,14 @@ pub fn lighthill(mu: f64, b: f64, lambda: f64, r: f64, periods: f64) -> Resistiv
             g(t) * t
         })
     };
-    let tail =
-        |g: &dyn Fn(f64) -> f64| gauss_legendre(1.0, upper, (40.0 * periods) as usize + 40, g);
+    let tail = |g: &dyn Fn(f64) -> f64| gauss_legendre(1.0, upper, (40.0 * periods) as usize + 40, g);
     let g1 = |t: f64| t * t.sin() / denom(t);
     let g2 = |t: f64| t.sin().powi(2) / denom(t);
     let (i1, i2) = if eps < 1.0 {
         (head(&g1) + tail(&g1), head(&g2) + tail(&g2))
     } else {
         let n = (40.0 * periods) as usize + 40;
-        (
-            gauss_legendre(eps, upper, n, g1),
-            gauss_legendre(eps, upper, n, g2),
-        )
+        (gauss_legendre(eps, upper, n, g1), gauss_legendre(eps, upper, n, g2))
     };
     let ct = 2.0 * PI * mu / (-0.5 + a2 * i1 + (1.0 - a2) * i2);
     let cn = 4.0 * PI * mu / ((2.0 * a2 - 1.0) * i1 + 2.0 * (1.0 - a2) * i2);
@@ -72,20 +68,14 @@ pub fn lighthill(mu: f64, b: f64, lambda: f64, r: f64, periods: f64) -> Resistiv
 /// filament radius `r`, channel radius `channel_radius` and helix-axis offset `offset` from the
 /// channel axis (all in metres). Returns `None` if the filament comes within `r / 2` of the wall
 /// somewhere on the turn (the logarithm is not positive there).
-pub fn lauga_wall_average(
-    mu: f64,
-    b: f64,
-    r: f64,
-    channel_radius: f64,
-    offset: f64,
-) -> Option<ResistiveCoefficients> {
+pub fn lauga_wall_average(mu: f64, b: f64, r: f64, channel_radius: f64, offset: f64) -> Option<ResistiveCoefficients> {
     const N: usize = 720;
     let mut sum = 0.0;
     for i in 0..N {
         let th = 2.0 * PI * i as f64 / N as f64;
         let d = channel_radius - (offset + b * th.cos()).hypot(b * th.sin());
         let log = (2.0 * d / r).ln();
-        if !(log > 0.0) {
+        if log.is_nan() || log <= 0.0 {
             return None;
         }
         sum += 2.0 * PI * mu / log;

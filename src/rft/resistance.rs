@@ -173,10 +173,8 @@ impl ProlateSpheroid {
         BodyDragCoefficients {
             axial: 16.0 * PI * mu * c * e3 / ((1.0 + e2) * le - 2.0 * e),
             lateral: 32.0 * PI * mu * c * e3 / (2.0 * e + (3.0 * e2 - 1.0) * le),
-            axial_rotation: 32.0 / 3.0 * PI * mu * c.powi(3) * e3 * (1.0 - e2)
-                / (2.0 * e - (1.0 - e2) * le),
-            lateral_rotation: 32.0 / 3.0 * PI * mu * c.powi(3) * e3 * (2.0 - e2)
-                / ((1.0 + e2) * le - 2.0 * e),
+            axial_rotation: 32.0 / 3.0 * PI * mu * c.powi(3) * e3 * (1.0 - e2) / (2.0 * e - (1.0 - e2) * le),
+            lateral_rotation: 32.0 / 3.0 * PI * mu * c.powi(3) * e3 * (2.0 - e2) / ((1.0 + e2) * le - 2.0 * e),
         }
     }
 }
@@ -185,11 +183,7 @@ impl ProlateSpheroid {
 /// (metres). `centre = 0` gives the thesis' block-diagonal form.
 pub fn body_resistance(drag: &BodyDragCoefficients, centre: Vector3<f64>) -> Matrix6<f64> {
     let du = Matrix3::from_diagonal(&Vector3::new(drag.axial, drag.lateral, drag.lateral));
-    let dw = Matrix3::from_diagonal(&Vector3::new(
-        drag.axial_rotation,
-        drag.lateral_rotation,
-        drag.lateral_rotation,
-    ));
+    let dw = Matrix3::from_diagonal(&Vector3::new(drag.axial_rotation, drag.lateral_rotation, drag.lateral_rotation));
     let cx = skew(&centre);
     let mut k = Matrix6::zeros();
     block(&mut k, 0, 0, &(-du));
@@ -220,15 +214,7 @@ mod tests {
 
     #[test]
     fn resistance_is_symmetric_negative_definite() {
-        let h = Helix::new(
-            0.2,
-            1.6,
-            4.8,
-            Envelope::Gaussian { width: 0.3 },
-            Handedness::Left,
-            0.4,
-        )
-        .unwrap();
+        let h = Helix::new(0.2, 1.6, 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.4).unwrap();
         let k = tail_resistance(&h, 30.0, 18.0, 0.01, LengthElement::Arc, TangentForm::Exact);
         assert!((k - k.transpose()).norm() < 1e-12 * k.norm());
         let body = ProlateSpheroid { c: 0.02, a: 0.0079 }.exact(5.6);
@@ -247,12 +233,7 @@ mod tests {
             ("axial", ex.axial, sl.axial, 2e-3),
             ("lateral", ex.lateral, sl.lateral, 2e-3),
             ("axial rotation", ex.axial_rotation, sl.axial_rotation, 2e-3),
-            (
-                "lateral rotation",
-                ex.lateral_rotation,
-                sl.lateral_rotation,
-                2e-3,
-            ),
+            ("lateral rotation", ex.lateral_rotation, sl.lateral_rotation, 2e-3),
         ] {
             assert!((a / b - 1.0).abs() < tol, "{name}: exact {a} slender {b}");
         }

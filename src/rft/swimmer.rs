@@ -29,9 +29,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 use std::f64::consts::PI;
 
 use super::coefficients::{lauga_wall_average, lighthill, ResistiveCoefficients};
-use super::resistance::{
-    body_resistance, tail_resistance, LengthElement, ProlateSpheroid, TangentForm,
-};
+use super::resistance::{body_resistance, tail_resistance, LengthElement, ProlateSpheroid, TangentForm};
 use crate::case::{BodyDrag, Case, Coefficients, RftVariant};
 
 /// Errors of the RFT model.
@@ -59,11 +57,7 @@ pub struct RftOptions {
 impl RftOptions {
     /// The options written in a case file.
     pub fn from_case(case: &Case) -> Self {
-        Self {
-            variant: case.rft.variant,
-            coefficients: case.rft.coefficients,
-            body_drag: case.rft.body_drag,
-        }
+        Self { variant: case.rft.variant, coefficients: case.rft.coefficients, body_drag: case.rft.body_drag }
     }
 
     /// A short model label, e.g. `rft-thesis-lighthill`.
@@ -133,21 +127,13 @@ pub fn solve(case: &Case, options: RftOptions) -> Result<RftSolution, RftError> 
 
     let coefficients = match options.coefficients {
         Coefficients::Lighthill => {
-            let mu_l = if thesis {
-                case.rft.lighthill.thesis_viscosity.unwrap_or(mu)
-            } else {
-                mu
-            };
+            let mu_l = if thesis { case.rft.lighthill.thesis_viscosity.unwrap_or(mu) } else { mu };
             lighthill(mu_l, b, lambda, r, case.rft.lighthill.periods)
         }
-        Coefficients::Lauga => lauga_wall_average(
-            mu,
-            b,
-            r,
-            case.channel.radius * d,
-            case.rft.lauga.helix_axis_offset * d,
-        )
-        .ok_or(RftError::WallTooClose)?,
+        Coefficients::Lauga => {
+            lauga_wall_average(mu, b, r, case.channel.radius * d, case.rft.lauga.helix_axis_offset * d)
+                .ok_or(RftError::WallTooClose)?
+        }
     };
 
     let helix = case.tail.helix();
@@ -156,43 +142,21 @@ pub fn solve(case: &Case, options: RftOptions) -> Result<RftSolution, RftError> 
     } else {
         (LengthElement::Arc, TangentForm::Exact)
     };
-    let kt = tail_resistance(
-        &helix,
-        coefficients.cn,
-        coefficients.ct,
-        d,
-        element,
-        tangent,
-    );
+    let kt = tail_resistance(&helix, coefficients.cn, coefficients.ct, d, element, tangent);
 
     // Body drag about its centre.
-    let spheroid = ProlateSpheroid {
-        c: 0.5 * case.body.total_length() * d,
-        a: case.body.radius * d,
-    };
+    let spheroid = ProlateSpheroid { c: 0.5 * case.body.total_length() * d, a: case.body.radius * d };
     let tuned = match options.coefficients {
         Coefficients::Lighthill => &case.rft.lighthill.drag,
         Coefficients::Lauga => &case.rft.lauga.drag,
     };
-    let tuned_scale = if thesis {
-        1.0
-    } else {
-        mu / case.rft.tuned_viscosity
-    };
-    let mut drag = if thesis {
-        spheroid.thesis_slender(mu)
-    } else {
-        spheroid.exact(mu)
-    };
+    let tuned_scale = if thesis { 1.0 } else { mu / case.rft.tuned_viscosity };
+    let mut drag = if thesis { spheroid.thesis_slender(mu) } else { spheroid.exact(mu) };
     if options.body_drag == BodyDrag::Tuned {
         drag.axial = tuned.axial_drag * tuned_scale;
         drag.axial_rotation = tuned.rotational_drag * tuned_scale;
     }
-    let centre = if thesis {
-        Vector3::zeros()
-    } else {
-        Vector3::new(spheroid.c, 0.0, 0.0)
-    };
+    let centre = if thesis { Vector3::zeros() } else { Vector3::new(spheroid.c, 0.0, 0.0) };
     let kb = body_resistance(&drag, centre);
 
     // Left-handed helices swim forward when the tail turns about -x (module docs of
@@ -240,10 +204,7 @@ impl RftSolution {
         let w = self.body_rate();
         let mut extra = serde_json::Map::new();
         let v = |x: f64| serde_json::Value::from(x);
-        extra.insert(
-            "lateral_velocity_m_s".into(),
-            serde_json::json!([self.velocity.y, self.velocity.z]),
-        );
+        extra.insert("lateral_velocity_m_s".into(), serde_json::json!([self.velocity.y, self.velocity.z]));
         extra.insert(
             "lateral_angular_velocity_rad_s".into(),
             serde_json::json!([self.angular_velocity.y, self.angular_velocity.z]),
@@ -263,11 +224,7 @@ impl RftSolution {
             q_star: None,
             cn: Some(self.coefficients.cn),
             ct: Some(self.coefficients.ct),
-            u_over_v: u / crate::record::wave_speed(
-                f,
-                case.tail.amplitude * d,
-                case.tail.wavelength * d,
-            ),
+            u_over_v: u / crate::record::wave_speed(f, case.tail.amplitude * d, case.tail.wavelength * d),
             extra,
         }
     }

@@ -28,14 +28,8 @@ pub struct TrajectoryPoint {
 /// Integrate the trajectory for `duration` seconds, returning `samples + 1` points.
 pub fn integrate(solution: &RftSolution, duration: f64, samples: usize) -> Vec<TrajectoryPoint> {
     let rel_rate = solution.tail_rate - solution.angular_velocity.x;
-    let period = if rel_rate.abs() > 0.0 {
-        2.0 * PI / rel_rate.abs()
-    } else {
-        duration
-    };
-    let steps_per_sample = ((duration / samples as f64) / (period / 400.0))
-        .ceil()
-        .max(1.0) as usize;
+    let period = if rel_rate.abs() > 0.0 { 2.0 * PI / rel_rate.abs() } else { duration };
+    let steps_per_sample = ((duration / samples as f64) / (period / 400.0)).ceil().max(1.0) as usize;
     let dt = duration / (samples * steps_per_sample) as f64;
     let rates = |t: f64| solution.at_relative_phase(rel_rate * t);
     let deriv = |t: f64, q: &Quaternion<f64>| {
@@ -47,11 +41,7 @@ pub fn integrate(solution: &RftSolution, duration: f64, samples: usize) -> Vec<T
     };
     let mut x = Vector3::zeros();
     let mut q = Quaternion::identity();
-    let mut out = vec![TrajectoryPoint {
-        t: 0.0,
-        position: x,
-        orientation: UnitQuaternion::identity(),
-    }];
+    let mut out = vec![TrajectoryPoint { t: 0.0, position: x, orientation: UnitQuaternion::identity() }];
     let mut t = 0.0;
     for _ in 0..samples {
         for _ in 0..steps_per_sample {
@@ -64,11 +54,7 @@ pub fn integrate(solution: &RftSolution, duration: f64, samples: usize) -> Vec<T
             q = q.normalize();
             t += dt;
         }
-        out.push(TrajectoryPoint {
-            t,
-            position: x,
-            orientation: UnitQuaternion::new_normalize(q),
-        });
+        out.push(TrajectoryPoint { t, position: x, orientation: UnitQuaternion::new_normalize(q) });
     }
     out
 }
