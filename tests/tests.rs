@@ -4,5 +4,6 @@ mod util;
 
 mod case_files;
 mod cli;
+mod fem_verification;
 mod rft_physics;
 mod rft_thesis;

@@ -11,3 +11,9 @@
 pub mod helix;
 
 pub use helix::{Envelope, Handedness, Helix, HelixError};
+pub mod mesh;
+pub mod p2;
+pub mod quadrature;
+pub mod structured;
+
+pub use mesh::{BoundaryFace, Marker, MeshError, MeshQuality, TetMesh};

@@ -1,0 +1,445 @@
+//! Quadratic tetrahedral meshes with marked boundary faces.
+//!
+//! A [`TetMesh`] stores 10-node tetrahedra in VTK order ([`crate::p2`]). The mesh vertices come
+//! first (`0..n_vertices`), the mid-edge nodes after them, so the P1 pressure of a Taylor–Hood
+//! discretisation lives on the nodes `0..n_vertices`. Boundary faces refer to their tetrahedron and
+//! local face and carry a [`Marker`].
+//!
+//! [`TetMesh::from_linear`] builds the quadratic mesh from a conforming linear one: it adds the
+//! mid-edge nodes, finds the boundary faces (faces of exactly one tetrahedron), marks them with a
+//! caller's rule, and moves the mid-edge nodes of boundary edges onto the exact curved surface.
+
+use std::collections::HashMap;
+
+use crate::p2::{self, det3, face_nodes, TET_EDGES, TET_FACES};
+use crate::quadrature::{tet_gm, tri_gm};
+
+/// Boundary marker. The swimmer problems use the named constants of [`markers`].
+pub type Marker = u8;
+
+/// The boundary markers of helisim's domains.
+pub mod markers {
+    use super::Marker;
+    /// Channel wall (no slip).
+    pub const WALL: Marker = 1;
+    /// Channel inlet (the end at -x).
+    pub const INLET: Marker = 2;
+    /// Channel outlet (the end at +x).
+    pub const OUTLET: Marker = 3;
+    /// The swimmer's body (or a test's solid).
+    pub const BODY: Marker = 4;
+    /// The swimmer's tail.
+    pub const TAIL: Marker = 5;
+    /// Name of a marker.
+    pub fn name(m: Marker) -> &'static str {
+        match m {
+            WALL => "wall",
+            INLET => "inlet",
+            OUTLET => "outlet",
+            BODY => "body",
+            TAIL => "tail",
+            _ => "other",
+        }
+    }
+}
+
+/// A boundary face: local face `local` of tetrahedron `tet`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BoundaryFace {
+    /// Tetrahedron index.
+    pub tet: u32,
+    /// Local face (index into [`p2::TET_FACES`]).
+    pub local: u8,
+    /// Marker.
+    pub marker: Marker,
+}
+
+/// Errors of mesh construction and checks.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeshError {
+    /// A tetrahedron has (nearly) zero volume.
+    Degenerate {
+        /// Tetrahedron index.
+        tet: usize,
+    },
+    /// A face is shared by more than two tetrahedra.
+    NonManifold {
+        /// Face vertices.
+        face: [u32; 3],
+    },
+    /// A curved element has a non-positive Jacobian somewhere.
+    InvertedCurved {
+        /// Tetrahedron index.
+        tet: usize,
+        /// Minimum ratio of the curved to the straight Jacobian.
+        ratio: f64,
+    },
+    /// A boundary face has marker 0.
+    Unmarked {
+        /// Tetrahedron index.
+        tet: usize,
+    },
+}
+
+impl std::fmt::Display for MeshError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MeshError::Degenerate { tet } => write!(f, "tetrahedron {tet} has zero volume"),
+            MeshError::NonManifold { face } => write!(f, "face {face:?} is shared by more than two tetrahedra"),
+            MeshError::InvertedCurved { tet, ratio } => {
+                write!(f, "curved tetrahedron {tet} is inverted (Jacobian ratio {ratio:.3e})")
+            }
+            MeshError::Unmarked { tet } => write!(f, "a boundary face of tetrahedron {tet} has no marker"),
+        }
+    }
+}
+impl std::error::Error for MeshError {}
+
+/// A quadratic tetrahedral mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TetMesh {
+    /// Node coordinates: vertices first, then mid-edge nodes.
+    pub points: Vec<[f64; 3]>,
+    /// Number of vertices (the first nodes).
+    pub n_vertices: usize,
+    /// 10-node tetrahedra in VTK order, positively oriented.
+    pub tets: Vec<[u32; 10]>,
+    /// Boundary faces.
+    pub faces: Vec<BoundaryFace>,
+    /// Whether each tetrahedron has a curved (non-midpoint) edge node.
+    pub curved: Vec<bool>,
+}
+
+/// Quality figures of a mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshQuality {
+    /// Number of tetrahedra.
+    pub tets: usize,
+    /// Number of nodes (P2).
+    pub nodes: usize,
+    /// Number of vertices.
+    pub vertices: usize,
+    /// Smallest dihedral angle of the straight tetrahedra, degrees.
+    pub min_dihedral: f64,
+    /// Largest dihedral angle, degrees.
+    pub max_dihedral: f64,
+    /// Histogram of all dihedral angles in 10-degree bins (0-10, ..., 170-180).
+    pub histogram: [usize; 18],
+    /// Smallest ratio of the curved to the straight Jacobian determinant over the quadrature
+    /// points of the curved elements (1 when there are none).
+    pub min_jacobian_ratio: f64,
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Signed volume of a straight tetrahedron.
+pub fn tet_volume(p: [[f64; 3]; 4]) -> f64 {
+    dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0
+}
+
+/// The six dihedral angles of a straight tetrahedron, degrees.
+pub fn dihedral_angles(p: [[f64; 3]; 4]) -> [f64; 6] {
+    // The dihedral angle at edge (a, b) is the angle between the faces containing it, i.e.
+    // pi minus the angle between their outward normals.
+    let normal = |f: usize| {
+        let [a, b, c] = TET_FACES[f];
+        let n = cross(sub(p[b], p[a]), sub(p[c], p[a]));
+        let opp = p[p2::OPPOSITE[f]];
+        if dot(n, sub(opp, p[a])) > 0.0 {
+            [-n[0], -n[1], -n[2]]
+        } else {
+            n
+        }
+    };
+    let normals: Vec<[f64; 3]> = (0..4).map(normal).collect();
+    let mut out = [0.0; 6];
+    for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+        let fs: Vec<usize> = (0..4).filter(|&f| TET_FACES[f].contains(&a) && TET_FACES[f].contains(&b)).collect();
+        let (n1, n2) = (normals[fs[0]], normals[fs[1]]);
+        let c = (dot(n1, n2) / (norm(n1) * norm(n2))).clamp(-1.0, 1.0);
+        out[k] = 180.0 - c.acos().to_degrees();
+    }
+    out
+}
+
+impl TetMesh {
+    /// Build a quadratic mesh from a conforming linear one.
+    ///
+    /// `mark` gives the marker of a boundary face from its three vertices; `project(marker, mid,
+    /// ends)` moves the mid-edge node `mid` of a boundary edge with end vertices `ends` onto the
+    /// exact surface of the marker (the identity for flat faces). Tetrahedra are reoriented to
+    /// positive volume.
+    pub fn from_linear(
+        points: Vec<[f64; 3]>,
+        tets: Vec<[u32; 4]>,
+        mark: impl Fn([[f64; 3]; 3]) -> Marker,
+        project: impl Fn(Marker, [f64; 3], [[f64; 3]; 2]) -> [f64; 3],
+    ) -> Result<Self, MeshError> {
+        let n_vertices = points.len();
+        let mut points = points;
+        let mut lin = tets;
+        for (i, t) in lin.iter_mut().enumerate() {
+            let v = tet_volume([
+                points[t[0] as usize],
+                points[t[1] as usize],
+                points[t[2] as usize],
+                points[t[3] as usize],
+            ]);
+            if v.abs() < 1e-300 {
+                return Err(MeshError::Degenerate { tet: i });
+            }
+            if v < 0.0 {
+                t.swap(1, 2);
+            }
+        }
+        // Mid-edge nodes.
+        let mut edge_ids: HashMap<(u32, u32), u32> = HashMap::with_capacity(lin.len() * 2);
+        let mut tets = Vec::with_capacity(lin.len());
+        for t in &lin {
+            let mut q = [0u32; 10];
+            q[..4].copy_from_slice(t);
+            for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+                let (u, v) = (t[a].min(t[b]), t[a].max(t[b]));
+                let id = *edge_ids.entry((u, v)).or_insert_with(|| {
+                    let (pu, pv) = (points[u as usize], points[v as usize]);
+                    points.push([(pu[0] + pv[0]) / 2.0, (pu[1] + pv[1]) / 2.0, (pu[2] + pv[2]) / 2.0]);
+                    (points.len() - 1) as u32
+                });
+                q[4 + k] = id;
+            }
+            tets.push(q);
+        }
+        // Faces: those of exactly one tetrahedron are the boundary.
+        let mut face_count: HashMap<[u32; 3], (u32, u8, u8)> = HashMap::with_capacity(lin.len() * 3);
+        for (i, t) in lin.iter().enumerate() {
+            for (f, tri) in TET_FACES.iter().enumerate() {
+                let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
+                key.sort_unstable();
+                let e = face_count.entry(key).or_insert((i as u32, f as u8, 0));
+                e.2 += 1;
+                if e.2 > 2 {
+                    return Err(MeshError::NonManifold { face: key });
+                }
+            }
+        }
+        let mut faces: Vec<BoundaryFace> = face_count
+            .values()
+            .filter(|&&(_, _, c)| c == 1)
+            .map(|&(tet, local, _)| {
+                let t = &lin[tet as usize];
+                let tri = TET_FACES[local as usize];
+                let marker = mark([points[t[tri[0]] as usize], points[t[tri[1]] as usize], points[t[tri[2]] as usize]]);
+                BoundaryFace { tet, local, marker }
+            })
+            .collect();
+        // Deterministic order regardless of the hash map.
+        faces.sort_unstable_by_key(|f| (f.tet, f.local));
+        if let Some(f) = faces.iter().find(|f| f.marker == 0) {
+            return Err(MeshError::Unmarked { tet: f.tet as usize });
+        }
+        // Curved boundary: move the mid-edge nodes of boundary edges onto their surfaces.
+        let mut edge_markers: HashMap<u32, (Vec<Marker>, [u32; 2])> = HashMap::new();
+        for f in &faces {
+            let nodes = face_nodes(f.local as usize);
+            let t = &tets[f.tet as usize];
+            for (k, (a, b)) in [(3, (0, 1)), (4, (1, 2)), (5, (0, 2))] {
+                let id = t[nodes[k]];
+                let e = edge_markers.entry(id).or_insert_with(|| (Vec::new(), [t[nodes[a]], t[nodes[b]]]));
+                if !e.0.contains(&f.marker) {
+                    e.0.push(f.marker);
+                }
+            }
+        }
+        let mut ids: Vec<u32> = edge_markers.keys().copied().collect();
+        ids.sort_unstable();
+        for id in ids {
+            let mut p = points[id as usize];
+            let (mut ms, [a, b]) = edge_markers[&id].clone();
+            let ends = [points[a as usize], points[b as usize]];
+            ms.sort_unstable();
+            for m in ms {
+                p = project(m, p, ends);
+            }
+            points[id as usize] = p;
+        }
+        let curved: Vec<bool> = tets
+            .iter()
+            .map(|t| {
+                TET_EDGES.iter().enumerate().any(|(k, &(a, b))| {
+                    let (pa, pb, pm) = (points[t[a] as usize], points[t[b] as usize], points[t[4 + k] as usize]);
+                    let mid = [(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0, (pa[2] + pb[2]) / 2.0];
+                    norm(sub(pm, mid)) > 1e-12 * norm(sub(pa, pb))
+                })
+            })
+            .collect();
+        let mesh = TetMesh { points, n_vertices, tets, faces, curved };
+        let q = mesh.quality();
+        if q.min_jacobian_ratio <= 0.0 {
+            let (tet, ratio) = mesh.worst_jacobian();
+            return Err(MeshError::InvertedCurved { tet, ratio });
+        }
+        Ok(mesh)
+    }
+
+    /// The ten node coordinates of tetrahedron `t`.
+    pub fn tet_points(&self, t: usize) -> [[f64; 3]; 10] {
+        let mut out = [[0.0; 3]; 10];
+        for (k, &n) in self.tets[t].iter().enumerate() {
+            out[k] = self.points[n as usize];
+        }
+        out
+    }
+
+    /// The six global nodes of a boundary face, in triangle order.
+    pub fn face_global_nodes(&self, f: &BoundaryFace) -> [u32; 6] {
+        let l = face_nodes(f.local as usize);
+        let t = &self.tets[f.tet as usize];
+        [t[l[0]], t[l[1]], t[l[2]], t[l[3]], t[l[4]], t[l[5]]]
+    }
+
+    fn jacobian_ratios(&self, t: usize) -> f64 {
+        if !self.curved[t] {
+            return 1.0;
+        }
+        let x = self.tet_points(t);
+        let straight = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
+        let rule = tet_gm(2);
+        let mut min = f64::INFINITY;
+        let mut check = |xi: [f64; 3]| {
+            let (_, d) = p2::jacobian(&x, xi);
+            min = min.min(d / straight);
+        };
+        for &xi in &rule.points {
+            check(xi);
+        }
+        for &xi in &p2::REF_VERTICES {
+            check(xi);
+        }
+        min
+    }
+
+    fn worst_jacobian(&self) -> (usize, f64) {
+        (0..self.tets.len()).map(|t| (t, self.jacobian_ratios(t))).fold((0, f64::INFINITY), |a, b| {
+            if b.1 < a.1 {
+                b
+            } else {
+                a
+            }
+        })
+    }
+
+    /// Quality figures: dihedral angles of the straight elements and the curved Jacobians.
+    pub fn quality(&self) -> MeshQuality {
+        let mut min_d = f64::INFINITY;
+        let mut max_d: f64 = 0.0;
+        let mut hist = [0usize; 18];
+        let mut min_j = f64::INFINITY;
+        for t in 0..self.tets.len() {
+            let x = self.tet_points(t);
+            for a in dihedral_angles([x[0], x[1], x[2], x[3]]) {
+                min_d = min_d.min(a);
+                max_d = max_d.max(a);
+                hist[((a / 10.0) as usize).min(17)] += 1;
+            }
+            min_j = min_j.min(self.jacobian_ratios(t));
+        }
+        MeshQuality {
+            tets: self.tets.len(),
+            nodes: self.points.len(),
+            vertices: self.n_vertices,
+            min_dihedral: min_d,
+            max_dihedral: max_d,
+            histogram: hist,
+            min_jacobian_ratio: min_j,
+        }
+    }
+
+    /// Volume of the (curved) mesh, by degree-5 quadrature of the Jacobian.
+    pub fn volume(&self) -> f64 {
+        let rule = tet_gm(2);
+        (0..self.tets.len())
+            .map(|t| {
+                let x = self.tet_points(t);
+                rule.points.iter().zip(&rule.weights).map(|(&xi, w)| w * p2::jacobian(&x, xi).1).sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// Area of the boundary faces with `marker`, on the curved P2 surface.
+    pub fn area(&self, marker: Marker) -> f64 {
+        let rule = tri_gm(3);
+        self.faces
+            .iter()
+            .filter(|f| f.marker == marker)
+            .map(|f| {
+                let n = self.face_global_nodes(f);
+                let x: Vec<[f64; 3]> = n.iter().map(|&i| self.points[i as usize]).collect();
+                rule.points
+                    .iter()
+                    .zip(&rule.weights)
+                    .map(|(&[s, t], w)| {
+                        let (ds, dt) = tri_p2_tangents(&x, s, t);
+                        w * norm(cross(ds, dt))
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// Every boundary face is marked and every interior face is shared by exactly two
+    /// tetrahedra (checked again from scratch).
+    pub fn check_topology(&self) -> Result<(), MeshError> {
+        let mut count: HashMap<[u32; 3], u32> = HashMap::new();
+        for t in &self.tets {
+            for tri in TET_FACES {
+                let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
+                key.sort_unstable();
+                *count.entry(key).or_default() += 1;
+            }
+        }
+        if let Some((k, _)) = count.iter().find(|(_, &c)| c > 2) {
+            return Err(MeshError::NonManifold { face: *k });
+        }
+        let boundary = count.values().filter(|&&c| c == 1).count();
+        if boundary != self.faces.len() {
+            return Err(MeshError::Unmarked { tet: 0 });
+        }
+        if let Some(f) = self.faces.iter().find(|f| f.marker == 0) {
+            return Err(MeshError::Unmarked { tet: f.tet as usize });
+        }
+        Ok(())
+    }
+}
+
+/// Tangents `dx/ds`, `dx/dt` of a 6-node triangle at `(s, t)`.
+pub fn tri_p2_tangents(x: &[[f64; 3]], s: f64, t: f64) -> ([f64; 3], [f64; 3]) {
+    let l0 = 1.0 - s - t;
+    // d/ds and d/dt of N = [l0(2l0-1), s(2s-1), t(2t-1), 4 l0 s, 4 s t, 4 l0 t].
+    let dns = [-(4.0 * l0 - 1.0), 4.0 * s - 1.0, 0.0, 4.0 * (l0 - s), 4.0 * t, -4.0 * t];
+    let dnt = [-(4.0 * l0 - 1.0), 0.0, 4.0 * t - 1.0, -4.0 * s, 4.0 * s, 4.0 * (l0 - t)];
+    let mut a = [0.0; 3];
+    let mut b = [0.0; 3];
+    for k in 0..6 {
+        for i in 0..3 {
+            a[i] += dns[k] * x[k][i];
+            b[i] += dnt[k] * x[k][i];
+        }
+    }
+    (a, b)
+}
+
+/// Determinant helper re-exported for callers that build their own maps.
+pub fn det(j: &[[f64; 3]; 3]) -> f64 {
+    det3(j)
+}

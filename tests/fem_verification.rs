@@ -1,0 +1,88 @@
+//! The finite-element core against exact solutions (DESIGN.md section 8): manufactured solutions
+//! with observed orders, a solution in the discrete space, Poiseuille flow, a sphere in a tube
+//! (Haberman–Sayre), a sphere rotating in a concentric sphere, and reaction forces against
+//! traction integrals. The problems live in `helisim::validation` (also run by
+//! `helisim validate`); `cargo test --release fem_verification -- --nocapture` prints the tables
+//! quoted in docs/fem.md.
+
+use helisim::validation::{self, Check};
+
+fn assert_all(checks: &[Check]) {
+    for c in checks {
+        eprintln!(
+            "{} | {} | {:.6e} | {:?} | {:?} | {:?} | {} DOFs | {:.1} s",
+            c.problem, c.quantity, c.computed, c.exact, c.rel_error, c.tolerance, c.dofs, c.seconds
+        );
+    }
+    for c in checks {
+        assert!(
+            c.passed,
+            "{}: {} = {} against {:?} (error {:?} > {:?})",
+            c.problem, c.quantity, c.computed, c.exact, c.rel_error, c.tolerance
+        );
+    }
+}
+
+fn convergence(m: &validation::Manufactured) {
+    let (checks, table) = validation::manufactured_convergence(m);
+    eprintln!(
+        "\nmanufactured solution ({})\n| cubes | DOFs | |u-uh|_L2 | |u-uh|_H1 | |p-ph|_L2 |\n|---|---:|---:|---:|---:|",
+        m.name
+    );
+    for (n, dofs, e) in table {
+        eprintln!("| {n}^3 | {dofs} | {:.3e} | {:.3e} | {:.3e} |", e[0], e[1], e[2]);
+    }
+    assert_all(&checks);
+}
+
+#[test]
+fn manufactured_trigonometric_solution_converges_at_the_taylor_hood_rates() {
+    convergence(&validation::TRIGONOMETRIC);
+}
+
+#[test]
+fn manufactured_polynomial_solution_converges_at_the_taylor_hood_rates() {
+    convergence(&validation::POLYNOMIAL);
+}
+
+#[test]
+fn a_solution_in_the_discrete_space_is_reproduced_exactly() {
+    assert_all(&validation::discrete_space_exactness());
+}
+
+#[test]
+fn poiseuille_flow_rate_is_exact_up_to_the_geometry_error() {
+    let (c4, e4) = validation::poiseuille(4);
+    let (c8, e8) = validation::poiseuille(8);
+    eprintln!("\nPoiseuille: relative L2 velocity error {e4:.3e} (4 cells across), {e8:.3e} (8 cells)");
+    assert_all(&c4);
+    assert_all(&c8);
+    // The velocity error is the geometry error of the P2 boundary: O(h^3) or better.
+    assert!(e8 < e4 / 8.0, "{e4} {e8}");
+}
+
+#[test]
+fn sphere_in_a_tube_has_the_haberman_sayre_drag_and_less_with_open_ends() {
+    let checks = validation::sphere_in_tube_checks();
+    assert_all(&checks);
+    // Open ends let the sphere push fluid through the tube instead of back past itself.
+    let ratio = checks.iter().find(|c| c.quantity == "K open / K closed").unwrap().computed;
+    assert!(ratio < 0.95, "open/closed drag ratio {ratio}");
+}
+
+#[test]
+fn rotating_sphere_torque_is_exact_and_the_reaction_beats_the_traction_integral() {
+    let (checks, rows) = validation::rotating_sphere();
+    eprintln!("\nsphere rotating in a concentric sphere\n| mesh | DOFs | reaction error | traction error |\n|---|---:|---:|---:|");
+    for (m, d, er, et) in &rows {
+        eprintln!("| {m} | {d} | {er:+.3e} | {et:+.3e} |");
+    }
+    assert_all(&checks);
+    let (coarse, fine) = (&rows[0], &rows[1]);
+    assert!(fine.2.abs() < fine.3.abs(), "reaction {} traction {}", fine.2, fine.3);
+    // Observed orders: the reaction converges faster than the traction integral.
+    let order_r = (coarse.2.abs() / fine.2.abs()).log2();
+    let order_t = (coarse.3.abs() / fine.3.abs()).log2();
+    eprintln!("observed orders: reaction {order_r:.2}, traction {order_t:.2}");
+    assert!(order_r > order_t, "reaction order {order_r} traction order {order_t}");
+}
