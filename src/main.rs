@@ -71,6 +71,16 @@ enum Command {
         #[arg(long, short = 'o', default_value = "cases")]
         out: PathBuf,
     },
+    /// Run the finite-element verification problems and print their table.
+    ///
+    /// Manufactured solutions (observed orders), a solution in the discrete space, Poiseuille
+    /// flow, a sphere in a tube (Haberman-Sayre), a sphere rotating in a concentric sphere; about
+    /// three minutes on 2 cores. Exit status 1 if a check fails.
+    Validate {
+        /// Print a JSON array instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate case files without running anything.
     Check {
         /// Case files or folders.
@@ -233,6 +243,40 @@ fn run(cli: Cli) -> Result<()> {
                 atomic::write(&p, catalogue::render(c).as_bytes())?;
             }
             eprintln!("wrote {} case files under {}", cases.len(), out.display());
+            Ok(())
+        }
+        Command::Validate { json } => {
+            let checks = helisim::validation::all_checks();
+            if json {
+                writeln!(so, "{}", serde_json::to_string_pretty(&checks)?)?;
+            } else {
+                writeln!(so, "| problem | quantity | computed | exact | rel. error | tolerance | DOFs | time [s] | |")?;
+                writeln!(so, "|---|---|---:|---:|---:|---:|---:|---:|---|")?;
+                let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4e}"));
+                for c in &checks {
+                    writeln!(
+                        so,
+                        "| {} | {} | {:.6e} | {} | {} | {} | {} | {:.1} | {} |",
+                        c.problem,
+                        c.quantity,
+                        c.computed,
+                        opt(c.exact),
+                        opt(c.rel_error),
+                        opt(c.tolerance),
+                        c.dofs,
+                        c.seconds,
+                        if c.exact.is_none() {
+                            "reported"
+                        } else if c.passed {
+                            "ok"
+                        } else {
+                            "FAILED"
+                        }
+                    )?;
+                }
+            }
+            let failed = checks.iter().filter(|c| !c.passed).count();
+            anyhow::ensure!(failed == 0, "{failed} verification checks failed");
             Ok(())
         }
         Command::Check { inputs } => {

@@ -1,11 +1,12 @@
 //! Sparse symmetric indefinite solves: faer's supernodal LDL^T with dynamic regularisation
 //! (expected pivot signs +1 for velocity rows, -1 for pressure rows), a fill-reducing ordering
-//! (AMD), the symbolic analysis kept for refactorisations with new values, the numeric
+//! (METIS nested dissection, see [`super::ordering`], or AMD), the symbolic analysis kept for refactorisations with new values, the numeric
 //! factorisation reused for any number of right-hand sides, and iterative refinement against the
 //! unregularised matrix until the relative residual is below `1e-12` (checked on every solve).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -48,8 +49,9 @@ pub struct Ldlt {
 
 impl Ldlt {
     /// Symbolic analysis of the pattern of `a` (full symmetric storage) and numeric
-    /// factorisation of its values; `signs[i]` is the expected sign of pivot `i`.
-    pub fn new(a: &CscMatrix, signs: Vec<i8>) -> Result<Self, SolverError> {
+    /// factorisation of its values; `signs[i]` is the expected sign of pivot `i`; `order`
+    /// (`order[new] = old`) a fill-reducing permutation, or `None` for faer's AMD.
+    pub fn new(a: &CscMatrix, signs: Vec<i8>, order: Option<Vec<usize>>) -> Result<Self, SolverError> {
         let mut col_ptr = Vec::with_capacity(a.n + 1);
         let mut row_idx = Vec::new();
         let mut take = Vec::new();
@@ -64,8 +66,18 @@ impl Ldlt {
             col_ptr.push(row_idx.len());
         }
         let sym = SymbolicSparseColMatRef::new_checked(a.n, a.n, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, Default::default())
-            .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+        let symbolic = match order {
+            Some(fwd) => {
+                let mut inv = vec![0usize; fwd.len()];
+                for (new, &old) in fwd.iter().enumerate() {
+                    inv[old] = new;
+                }
+                let perm = PermRef::new_checked(&fwd, &inv, a.n);
+                factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), Default::default())
+            }
+            None => factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, Default::default()),
+        }
+        .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
         let l_values = vec![0.0; symbolic.len_val()];
         let mut s = Self {
             lower_values: vec![0.0; row_idx.len()],

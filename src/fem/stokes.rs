@@ -28,6 +28,7 @@ use meshing::TetMesh;
 
 use super::assembly::{assemble_stokes, stokes_pattern, CscMatrix};
 use super::element::{physical_gradients, Rules};
+use super::ordering::{expand_to_free_dofs, node_nested_dissection, Ordering};
 use super::solver::{Ldlt, SolveStats, SolverError};
 use super::taylor_hood::TaylorHood;
 
@@ -137,6 +138,17 @@ impl<'m> Stokes<'m> {
     /// the first pressure DOF is fixed at zero (for problems without any traction boundary,
     /// whose pressure is defined up to a constant).
     pub fn new(mesh: &'m TetMesh, mu: f64, dirichlet: &[Marker], pin_pressure: bool) -> Result<Self, SolverError> {
+        Self::with_ordering(mesh, mu, dirichlet, pin_pressure, Ordering::default())
+    }
+
+    /// As [`Self::new`], with a choice of fill-reducing ordering.
+    pub fn with_ordering(
+        mesh: &'m TetMesh,
+        mu: f64,
+        dirichlet: &[Marker],
+        pin_pressure: bool,
+        ordering: Ordering,
+    ) -> Result<Self, SolverError> {
         let th = TaylorHood::new(mesh);
         let rules = Rules::default();
         let t0 = std::time::Instant::now();
@@ -175,7 +187,13 @@ impl<'m> Stokes<'m> {
         let (reduced, reduced_take) = restrict(&full, &free, &free_index);
         let signs: Vec<i8> = free.iter().map(|&i| if i < th.velocity_len() { 1 } else { -1 }).collect();
         let t1 = std::time::Instant::now();
-        let ldlt = Ldlt::new(&reduced, signs)?;
+        let order = match ordering {
+            Ordering::NestedDissection => {
+                node_nested_dissection(mesh).map(|nodes| expand_to_free_dofs(&nodes, &th, &free_index))
+            }
+            Ordering::Amd => None,
+        };
+        let ldlt = Ldlt::new(&reduced, signs, order)?;
         let t_factor = t1.elapsed().as_secs_f64();
         Ok(Self {
             mesh,

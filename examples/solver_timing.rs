@@ -1,0 +1,29 @@
+//! Timing of assembly, factorisation and solve on the sphere-in-tube mesh.
+//! `cargo run --release --example solver_timing -- N LAYERS`
+use helisim::fem::stokes::Loads;
+use helisim::fem::Stokes;
+use meshing::mesh::markers;
+fn main() {
+    let args: Vec<usize> = std::env::args().skip(1).map(|a| a.parse().unwrap()).collect();
+    let (n, layers) = (args.first().copied().unwrap_or(6), args.get(1).copied().unwrap_or(12));
+    let t = std::time::Instant::now();
+    let mesh = meshing::structured::sphere_in_closed_tube(0.3, 1.0, 4.0, n, layers).unwrap();
+    let t_mesh = t.elapsed().as_secs_f64();
+    let ordering = if std::env::var("ORDERING").as_deref() == Ok("amd") {
+        helisim::fem::ordering::Ordering::Amd
+    } else {
+        Default::default()
+    };
+    let s = Stokes::with_ordering(&mesh, 1.0, &[markers::WALL, markers::BODY], true, ordering).unwrap();
+    let t1 = std::time::Instant::now();
+    let sol = s
+        .solve(&Loads {
+            dirichlet: &|m, _| if m == markers::BODY { [1.0, 0.0, 0.0] } else { [0.0; 3] },
+            traction: &[],
+            body_force: None,
+        })
+        .unwrap();
+    let t_solve = t1.elapsed().as_secs_f64();
+    println!("tets {} dofs {} free {} nnz {} | mesh {t_mesh:.2}s assembly {:.2}s factor {:.2}s solve {t_solve:.2}s (refinements {}, residual {:.1e})",
+        mesh.tets.len(), s.dofs().len(), s.free_dofs(), s.matrix().nnz(), s.timings.0, s.timings.1, sol.stats.refinements, sol.stats.residual);
+}
