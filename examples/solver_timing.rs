@@ -24,6 +24,23 @@ fn main() {
         })
         .unwrap();
     let t_solve = t1.elapsed().as_secs_f64();
+    if let Ok(path) = std::env::var("EXPORT") {
+        // Lower triangle of the factorised matrix, Matrix Market symmetric, for an independent
+        // solver (docs/performance.md compares with MKL PARDISO through pypardiso).
+        use std::io::Write;
+        let a = s.reduced_matrix();
+        let lower: usize =
+            (0..a.n).map(|j| (a.col_ptr[j]..a.col_ptr[j + 1]).filter(|&k| a.row_idx[k] >= j).count()).sum();
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        writeln!(f, "%%MatrixMarket matrix coordinate real symmetric\n{} {} {}", a.n, a.n, lower).unwrap();
+        for j in 0..a.n {
+            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
+                if a.row_idx[k] >= j {
+                    writeln!(f, "{} {} {:e}", a.row_idx[k] + 1, j + 1, a.values[k]).unwrap();
+                }
+            }
+        }
+    }
     println!("tets {} dofs {} free {} nnz {} | mesh {t_mesh:.2}s assembly {:.2}s factor {:.2}s solve {t_solve:.2}s (refinements {}, residual {:.1e})",
         mesh.tets.len(), s.dofs().len(), s.free_dofs(), s.matrix().nnz(), s.timings.0, s.timings.1, sol.stats.refinements, sol.stats.residual);
 }

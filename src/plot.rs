@@ -67,6 +67,21 @@ fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
     out
 }
 
+/// Ticks of a log10 axis (positions in log10 units): decades, or 1-2-5 within a short range.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mults: &[f64] = if hi - lo > 3.0 { &[1.0] } else { &[1.0, 2.0, 5.0] };
+    for e in (lo.floor() as i32)..=(hi.ceil() as i32) {
+        for m in mults {
+            let t = (m * 10f64.powi(e)).log10();
+            if t >= lo - 1e-9 && t <= hi + 1e-9 {
+                out.push(t);
+            }
+        }
+    }
+    out
+}
+
 fn fmt_tick(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
@@ -162,7 +177,7 @@ impl Chart {
         );
         let _ = writeln!(s, r##"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="#333"/>"##);
         // y ticks
-        for t in nice_ticks(y0, y1) {
+        for t in if self.y_log { log_ticks(y0, y1) } else { nice_ticks(y0, y1) } {
             let y = py(t);
             let label = if self.y_log { fmt_tick(10f64.powf(t)) } else { fmt_tick(t) };
             let _ = writeln!(
@@ -188,7 +203,7 @@ impl Chart {
                 }
             }
             _ => {
-                for t in nice_ticks(x0, x1) {
+                for t in if self.x_axis == XAxis::Log { log_ticks(x0, x1) } else { nice_ticks(x0, x1) } {
                     let x = px(t);
                     let label = if self.x_axis == XAxis::Log { fmt_tick(10f64.powf(t)) } else { fmt_tick(t) };
                     let _ = writeln!(

@@ -199,8 +199,14 @@ pub fn manufactured_errors(m: &Manufactured, n: usize, mu: f64) -> (f64, f64, f6
     (a, b, c, stokes.dofs().len())
 }
 
+/// One row of a convergence table: cubes per side, DOFs, errors (u L2, u H1, p L2).
+pub type ConvergenceRow = (usize, usize, [f64; 3]);
+
+/// One row of the rotating-sphere table: mesh, DOFs, reaction error, traction error.
+pub type TorqueRow = (String, usize, f64, f64);
+
 /// Observed orders of a manufactured solution over 2^3, 4^3, 8^3 cubes.
-pub fn manufactured_convergence(m: &Manufactured) -> (Vec<Check>, Vec<(usize, usize, [f64; 3])>) {
+pub fn manufactured_convergence(m: &Manufactured) -> (Vec<Check>, Vec<ConvergenceRow>) {
     let t0 = Instant::now();
     let ns = [2usize, 4, 8];
     let errs: Vec<_> = ns.iter().map(|&n| manufactured_errors(m, n, 1.3)).collect();
@@ -210,9 +216,9 @@ pub fn manufactured_convergence(m: &Manufactured) -> (Vec<Check>, Vec<(usize, us
     let dofs = errs[last].3;
     let problem = format!("manufactured {} (unit cube, 2-4-8)", m.name);
     let checks = vec![
-        Check::order(&problem, "order of |u - u_h|_L2", ord(errs[last - 1].0, errs[last].0), 3.0, 0.1, dofs, s),
-        Check::order(&problem, "order of |u - u_h|_H1", ord(errs[last - 1].1, errs[last].1), 2.0, 0.1, dofs, s),
-        Check::order(&problem, "order of |p - p_h|_L2", ord(errs[last - 1].2, errs[last].2), 2.0, 0.1, dofs, s),
+        Check::order(&problem, "order of the L2 error of u", ord(errs[last - 1].0, errs[last].0), 3.0, 0.1, dofs, s),
+        Check::order(&problem, "order of the H1 error of u", ord(errs[last - 1].1, errs[last].1), 2.0, 0.1, dofs, s),
+        Check::order(&problem, "order of the L2 error of p", ord(errs[last - 1].2, errs[last].2), 2.0, 0.1, dofs, s),
     ];
     let table = ns.iter().zip(&errs).map(|(&n, e)| (n, e.3, [e.0, e.1, e.2])).collect();
     (checks, table)
@@ -225,9 +231,9 @@ pub fn discrete_space_exactness() -> Vec<Check> {
     let s = t0.elapsed().as_secs_f64();
     let problem = "P2 velocity / P1 pressure reproduced (unit cube, 3^3)";
     vec![
-        Check::error(problem, "|u - u_h|_L2", eu, 0.0, 1e-10, dofs, s),
-        Check::error(problem, "|u - u_h|_H1", eg, 0.0, 1e-9, dofs, s),
-        Check::error(problem, "|p - p_h|_L2", ep, 0.0, 1e-9, dofs, s),
+        Check::error(problem, "L2 error of u", eu, 0.0, 1e-10, dofs, s),
+        Check::error(problem, "H1 error of u", eg, 0.0, 1e-9, dofs, s),
+        Check::error(problem, "L2 error of p", ep, 0.0, 1e-9, dofs, s),
     ]
 }
 
@@ -332,7 +338,7 @@ pub fn sphere_in_tube_checks() -> Vec<Check> {
 /// A sphere of radius 0.5 rotating inside a fixed concentric sphere of radius 1: torque against
 /// `8 pi mu a^3 Omega / (1 - (a/b)^3)`, from the reaction and the traction integral, on two
 /// meshes: `(mesh, DOFs, reaction error, traction error)`.
-pub fn rotating_sphere() -> (Vec<Check>, Vec<(String, usize, f64, f64)>) {
+pub fn rotating_sphere() -> (Vec<Check>, Vec<TorqueRow>) {
     let (a, b, mu, w): (f64, f64, f64, f64) = (0.5, 1.0, 1.3, 0.7);
     let exact = 8.0 * PI * mu * a.powi(3) * w / (1.0 - (a / b).powi(3));
     let mut rows = Vec::new();

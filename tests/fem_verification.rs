@@ -26,7 +26,7 @@ fn assert_all(checks: &[Check]) {
 fn convergence(m: &validation::Manufactured) {
     let (checks, table) = validation::manufactured_convergence(m);
     eprintln!(
-        "\nmanufactured solution ({})\n| cubes | DOFs | |u-uh|_L2 | |u-uh|_H1 | |p-ph|_L2 |\n|---|---:|---:|---:|---:|",
+        "\nmanufactured solution ({})\n| cubes | DOFs | L2 error of u | H1 error of u | L2 error of p |\n|---|---:|---:|---:|---:|",
         m.name
     );
     for (n, dofs, e) in table {

@@ -44,6 +44,8 @@ impl std::fmt::Display for HelixError {
     }
 }
 
+impl std::error::Error for HelixError {}
+
 /// Handedness of the helix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Handedness {
@@ -299,4 +301,3 @@ mod tests {
         assert!(e.to_string().contains("wavelength"));
     }
 }
-impl std::error::Error for HelixError {}

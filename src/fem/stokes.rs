@@ -35,6 +35,9 @@ use super::taylor_hood::TaylorHood;
 /// A 3-vector.
 pub type V3 = [f64; 3];
 
+/// A prescribed traction `t(x, n)`.
+pub type TractionFn<'a> = &'a (dyn Fn(V3, V3) -> V3 + Sync);
+
 /// A Stokes problem on one mesh with a fixed set of Dirichlet markers, factorised.
 pub struct Stokes<'m> {
     mesh: &'m TetMesh,
@@ -71,7 +74,7 @@ pub struct Loads<'a> {
     pub dirichlet: &'a (dyn Fn(Marker, V3) -> V3 + Sync),
     /// Traction `t(x, n)` on Neumann markers (`n` out of the fluid); markers not listed and not
     /// Dirichlet are traction-free.
-    pub traction: &'a [(Marker, &'a (dyn Fn(V3, V3) -> V3 + Sync))],
+    pub traction: &'a [(Marker, TractionFn<'a>)],
     /// Body force per unit volume.
     pub body_force: Option<&'a (dyn Fn(V3) -> V3 + Sync)>,
 }
@@ -231,6 +234,11 @@ impl<'m> Stokes<'m> {
         &self.full
     }
 
+    /// The free-free block that is factorised (full symmetric storage).
+    pub fn reduced_matrix(&self) -> &CscMatrix {
+        &self.reduced
+    }
+
     /// Reassemble with a new viscosity and refactorise, reusing the pattern and the symbolic
     /// analysis.
     pub fn set_viscosity(&mut self, mu: f64) -> Result<(), SolverError> {
@@ -342,10 +350,10 @@ impl<'m> Stokes<'m> {
                 let psi = shape_p1(q.xi);
                 let mut grad = [[0.0; 3]; 3];
                 for a in 0..10 {
-                    for i in 0..3 {
+                    for (i, row) in grad.iter_mut().enumerate() {
                         let ui = sol.values[self.th.u(tet[a], i)];
-                        for j in 0..3 {
-                            grad[i][j] += ui * g[a][j];
+                        for (j, gij) in row.iter_mut().enumerate() {
+                            *gij += ui * g[a][j];
                         }
                     }
                 }
