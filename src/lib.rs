@@ -21,3 +21,4 @@ pub mod record;
 pub mod reference;
 pub mod rft;
 pub mod validation;
+pub mod vtk;

@@ -5,5 +5,6 @@ mod util;
 mod case_files;
 mod cli;
 mod fem_verification;
+mod mesh_io;
 mod rft_physics;
 mod rft_thesis;

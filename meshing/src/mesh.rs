@@ -273,19 +273,88 @@ impl TetMesh {
             }
             points[id as usize] = p;
         }
-        let curved: Vec<bool> = tets
-            .iter()
-            .map(|t| {
-                TET_EDGES.iter().enumerate().any(|(k, &(a, b))| {
-                    let (pa, pb, pm) = (points[t[a] as usize], points[t[b] as usize], points[t[4 + k] as usize]);
-                    let mid = [(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0, (pa[2] + pb[2]) / 2.0];
-                    norm(sub(pm, mid)) > 1e-12 * norm(sub(pa, pb))
-                })
-            })
-            .collect();
+        let curved = curved_flags(&points, &tets);
         let mesh = TetMesh { points, n_vertices, tets, faces, curved };
         let q = mesh.quality();
         if q.min_jacobian_ratio <= 0.0 {
+            let (tet, ratio) = mesh.worst_jacobian();
+            return Err(MeshError::InvertedCurved { tet, ratio });
+        }
+        Ok(mesh)
+    }
+
+    /// Build a mesh from given quadratic tetrahedra (VTK node order, any node numbering) and
+    /// marked quadratic boundary triangles (only their vertices are used to match the faces).
+    /// Nodes are renumbered so that the vertices come first; tetrahedra must be positively
+    /// oriented. Every boundary face must appear among `triangles`.
+    pub fn from_quadratic(
+        points: Vec<[f64; 3]>,
+        tets: Vec<[u32; 10]>,
+        triangles: &[([u32; 3], Marker)],
+    ) -> Result<Self, MeshError> {
+        // Vertices first, in order of first appearance; then the other nodes.
+        let mut new_id = vec![u32::MAX; points.len()];
+        let mut order = Vec::with_capacity(points.len());
+        for pass in 0..2 {
+            for t in &tets {
+                let range = if pass == 0 { 0..4 } else { 4..10 };
+                for &n in &t[range] {
+                    if new_id[n as usize] == u32::MAX {
+                        new_id[n as usize] = order.len() as u32;
+                        order.push(n);
+                    }
+                }
+            }
+        }
+        let n_vertices = {
+            let mut seen = vec![false; points.len()];
+            tets.iter()
+                .flat_map(|t| t[..4].iter())
+                .filter(|&&n| !std::mem::replace(&mut seen[n as usize], true))
+                .count()
+        };
+        let new_points: Vec<[f64; 3]> = order.iter().map(|&o| points[o as usize]).collect();
+        let tets: Vec<[u32; 10]> = tets.iter().map(|t| t.map(|n| new_id[n as usize])).collect();
+        for (i, t) in tets.iter().enumerate() {
+            let v = tet_volume([
+                new_points[t[0] as usize],
+                new_points[t[1] as usize],
+                new_points[t[2] as usize],
+                new_points[t[3] as usize],
+            ]);
+            if !(v > 0.0) {
+                return Err(MeshError::Degenerate { tet: i });
+            }
+        }
+        let mut marks: HashMap<[u32; 3], Marker> = HashMap::new();
+        for (tri, m) in triangles {
+            let mut key = tri.map(|n| new_id.get(n as usize).copied().unwrap_or(u32::MAX));
+            key.sort_unstable();
+            marks.insert(key, *m);
+        }
+        let mut count: HashMap<[u32; 3], (u32, u8, u8)> = HashMap::new();
+        for (i, t) in tets.iter().enumerate() {
+            for (f, tri) in TET_FACES.iter().enumerate() {
+                let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
+                key.sort_unstable();
+                let e = count.entry(key).or_insert((i as u32, f as u8, 0));
+                e.2 += 1;
+                if e.2 > 2 {
+                    return Err(MeshError::NonManifold { face: key });
+                }
+            }
+        }
+        let mut faces = Vec::new();
+        for (key, &(tet, local, c)) in &count {
+            if c == 1 {
+                let marker = *marks.get(key).ok_or(MeshError::Unmarked { tet: tet as usize })?;
+                faces.push(BoundaryFace { tet, local, marker });
+            }
+        }
+        faces.sort_unstable_by_key(|f| (f.tet, f.local));
+        let curved = curved_flags(&new_points, &tets);
+        let mesh = TetMesh { points: new_points, n_vertices, tets, faces, curved };
+        if mesh.quality().min_jacobian_ratio <= 0.0 {
             let (tet, ratio) = mesh.worst_jacobian();
             return Err(MeshError::InvertedCurved { tet, ratio });
         }
@@ -420,6 +489,19 @@ impl TetMesh {
         }
         Ok(())
     }
+}
+
+/// Whether each tetrahedron has an edge node off its edge's midpoint.
+fn curved_flags(points: &[[f64; 3]], tets: &[[u32; 10]]) -> Vec<bool> {
+    tets.iter()
+        .map(|t| {
+            TET_EDGES.iter().enumerate().any(|(k, &(a, b))| {
+                let (pa, pb, pm) = (points[t[a] as usize], points[t[b] as usize], points[t[4 + k] as usize]);
+                let mid = [(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0, (pa[2] + pb[2]) / 2.0];
+                norm(sub(pm, mid)) > 1e-12 * norm(sub(pa, pb))
+            })
+        })
+        .collect()
 }
 
 /// Tangents `dx/ds`, `dx/dt` of a 6-node triangle at `(s, t)`.
