@@ -4,6 +4,7 @@ mod util;
 
 mod case_files;
 mod cli;
+mod fem_mobility;
 mod fem_verification;
 mod mesh_io;
 mod rft_physics;

@@ -322,7 +322,7 @@ impl TetMesh {
                 new_points[t[2] as usize],
                 new_points[t[3] as usize],
             ]);
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 return Err(MeshError::Degenerate { tet: i });
             }
         }

@@ -285,11 +285,44 @@ pub fn sphere_in_closed_tube(a: f64, r: f64, l: f64, n: usize, layers: usize) ->
 /// The mid-edge node of a chord with both ends on the cylinder of radius `r` (axis x), moved onto
 /// it; any other edge's node unchanged.
 pub fn on_cylinder_midpoint(p: [f64; 3], ends: [[f64; 3]; 2], r: f64, tol: f64) -> [f64; 3] {
-    if ends.iter().all(|e| (e[1].hypot(e[2]) - r).abs() < tol) {
-        radial_yz(p, r)
+    on_offset_cylinder_midpoint(p, ends, r, 0.0, tol)
+}
+
+/// As [`on_cylinder_midpoint`] for a cylinder whose axis is the line `y = 0, z = z0`.
+pub fn on_offset_cylinder_midpoint(p: [f64; 3], ends: [[f64; 3]; 2], r: f64, z0: f64, tol: f64) -> [f64; 3] {
+    if ends.iter().all(|e| (e[1].hypot(e[2] - z0) - r).abs() < tol) {
+        let q = radial_yz([p[0], p[1], p[2] - z0], r);
+        [q[0], q[1], q[2] + z0]
     } else {
         p
     }
+}
+
+/// A sphere of radius `a` at the origin inside a closed tube of radius `r` and length `2 l` whose
+/// axis is the line `y = 0, z = z0` (`|z0| + a < r`): the sphere sits `|z0|` off the tube axis.
+/// Markers and curved nodes as in [`sphere_in_closed_tube`].
+pub fn sphere_in_offset_closed_tube(
+    a: f64,
+    r: f64,
+    l: f64,
+    z0: f64,
+    n: usize,
+    layers: usize,
+) -> Result<TetMesh, MeshError> {
+    // Distance from the origin along d to the cylinder (y^2 + (z - z0)^2 = r^2) or a cap.
+    let outer = move |d: [f64; 3]| {
+        let q = d[1] * d[1] + d[2] * d[2];
+        let to_wall = if q > 0.0 {
+            let b = d[2] * z0;
+            (b + (b * b - q * (z0 * z0 - r * r)).sqrt()) / q
+        } else {
+            f64::INFINITY
+        };
+        let to_cap = if d[0] != 0.0 { l / d[0].abs() } else { f64::INFINITY };
+        to_wall.min(to_cap)
+    };
+    let tol = 1e-9 * r;
+    radial_shell(a, outer, n, layers, |_| markers::WALL, move |_, p, ends| on_offset_cylinder_midpoint(p, ends, r, z0, tol))
 }
 
 #[cfg(test)]
