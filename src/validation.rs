@@ -257,12 +257,19 @@ pub fn poiseuille(n: usize) -> (Vec<Check>, f64) {
     let sol = stokes.solve(&loads).expect("solve");
     let q_exact = PI * r.powi(4) * dp / (8.0 * mu * len);
     let q = stokes.flux(&sol, markers::OUTLET);
+    let q_mid = stokes.flux_at(&sol, 0.5 * len, 0.25 * len);
     let (eu, _, _) = stokes.errors(&sol, u, grad, p, false);
     let unorm = g * (PI * len * r.powi(6) / 3.0).sqrt();
     let s = t0.elapsed().as_secs_f64();
     let dofs = stokes.dofs().len();
     let problem = format!("Poiseuille pipe R=1 L=4 ({n} cells across)");
-    (vec![Check::error(&problem, "flow rate Q", q, q_exact, 1e-3, dofs, s)], eu / unorm)
+    (
+        vec![
+            Check::error(&problem, "flow rate Q (outlet)", q, q_exact, 1e-3, dofs, s),
+            Check::error(&problem, "flow rate Q (cross-section x = L/2)", q_mid, q_exact, 1e-3, dofs, s),
+        ],
+        eu / unorm,
+    )
 }
 
 /// Haberman & Sayre's wall-correction factor for a sphere on the axis of a tube.

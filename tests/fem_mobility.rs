@@ -54,5 +54,9 @@ fn off_centre_resistance_is_symmetric_positive_definite_and_coupled() {
     // so no inequality is asserted.)
     // Translation along x near the wall couples to rotation about y.
     assert!(r[(0, 4)].abs() > 1e-3 * r[(0, 0)] * a, "R[0,4] = {}", r[(0, 4)]);
-    eprintln!("off-centre sphere a/R = 0.3, offset 0.3R: K_xx = {:.4}, R[0,4] / (R[0,0] a) = {:+.4}", r[(0, 0)] / (6.0 * PI * mu * a), r[(0, 4)] / (r[(0, 0)] * a));
+    eprintln!(
+        "off-centre sphere a/R = 0.3, offset 0.3R: K_xx = {:.4}, R[0,4] / (R[0,0] a) = {:+.4}",
+        r[(0, 0)] / (6.0 * PI * mu * a),
+        r[(0, 4)] / (r[(0, 0)] * a)
+    );
 }

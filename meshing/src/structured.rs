@@ -322,7 +322,14 @@ pub fn sphere_in_offset_closed_tube(
         to_wall.min(to_cap)
     };
     let tol = 1e-9 * r;
-    radial_shell(a, outer, n, layers, |_| markers::WALL, move |_, p, ends| on_offset_cylinder_midpoint(p, ends, r, z0, tol))
+    radial_shell(
+        a,
+        outer,
+        n,
+        layers,
+        |_| markers::WALL,
+        move |_, p, ends| on_offset_cylinder_midpoint(p, ends, r, z0, tol),
+    )
 }
 
 #[cfg(test)]

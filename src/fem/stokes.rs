@@ -388,6 +388,37 @@ impl<'m> Stokes<'m> {
         q_total
     }
 
+    /// Flow rate through the cross-section at `x = c`, in weak form: with a smooth step `phi(x)`
+    /// rising from 0 at `c - delta` to 1 at `c + delta` (`phi = 3t^2 - 2t^3`),
+    /// `Q = int u . grad phi dV = int_{x > c + delta} (boundary flux) - int phi div u`, which for
+    /// a discretely divergence-free field in a slab without moving boundaries is the flux through
+    /// every plane of the slab, positive along +x. Cheaper and more accurate than cutting the
+    /// elements with the plane (it is the reaction-style functional of the flux).
+    pub fn flux_at(&self, sol: &StokesSolution, c: f64, delta: f64) -> f64 {
+        let rule = tet_gm(3);
+        let mut q = 0.0;
+        for (t, tet) in self.mesh.tets.iter().enumerate() {
+            let x = self.mesh.tet_points(t);
+            let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+            if hi < c - delta || lo > c + delta {
+                continue;
+            }
+            for (&xi, &w) in rule.points.iter().zip(&rule.weights) {
+                let (_, det) = jacobian(&x, xi);
+                let px = p2::map_point(&x, xi)[0];
+                let s = (px - (c - delta)) / (2.0 * delta);
+                if !(0.0..=1.0).contains(&s) {
+                    continue;
+                }
+                let dphi = 6.0 * s * (1.0 - s) / (2.0 * delta);
+                let n = shape(xi);
+                let ux: f64 = (0..10).map(|a| n[a] * sol.values[self.th.u(tet[a], 0)]).sum();
+                q += w * det * ux * dphi;
+            }
+        }
+        q
+    }
+
     /// L2 velocity error, H1-seminorm velocity error and L2 pressure error against an exact
     /// solution (`grad_u[i][j] = d u_i / d x_j`), by degree-7 quadrature. With
     /// `pressure_mean_free` both pressures are compared after removing their means.
