@@ -213,7 +213,7 @@ impl Helix {
     /// Arc length of the centre line from the joint to `s = length`, by composite Gauss-Legendre
     /// quadrature of `|c'(s)|`.
     pub fn arc_length(&self) -> f64 {
-        gauss_legendre_composite(0.0, self.length, 2000, |s| self.derivative(s).norm())
+        crate::quadrature::gauss_legendre(0.0, self.length, 1000, |s| self.derivative(s).norm())
     }
 
     /// Effective length of an un-ramped helix, `sqrt((2 pi B)^2 + lambda^2) L / lambda`
@@ -221,28 +221,6 @@ impl Helix {
     pub fn effective_length(&self) -> f64 {
         ((2.0 * PI * self.amplitude).powi(2) + self.wavelength.powi(2)).sqrt() * self.length / self.wavelength
     }
-}
-
-/// Nodes and weights of the 4-point Gauss-Legendre rule on [-1, 1].
-const GL4: [(f64, f64); 4] = [
-    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-];
-
-/// Integral of `f` over `[a, b]` by `panels` equal panels of 4-point Gauss-Legendre
-/// (exact for cubics per panel; error O(h^8) for smooth integrands).
-pub fn gauss_legendre_composite(a: f64, b: f64, panels: usize, mut f: impl FnMut(f64) -> f64) -> f64 {
-    let h = (b - a) / panels as f64;
-    let mut sum = 0.0;
-    for p in 0..panels {
-        let mid = a + (p as f64 + 0.5) * h;
-        for (x, w) in GL4 {
-            sum += w * f(mid + 0.5 * h * x);
-        }
-    }
-    0.5 * h * sum
 }
 
 #[cfg(test)]

@@ -221,18 +221,7 @@ impl TetMesh {
             tets.push(q);
         }
         // Faces: those of exactly one tetrahedron are the boundary.
-        let mut face_count: HashMap<[u32; 3], (u32, u8, u8)> = HashMap::with_capacity(lin.len() * 3);
-        for (i, t) in lin.iter().enumerate() {
-            for (f, tri) in TET_FACES.iter().enumerate() {
-                let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
-                key.sort_unstable();
-                let e = face_count.entry(key).or_insert((i as u32, f as u8, 0));
-                e.2 += 1;
-                if e.2 > 2 {
-                    return Err(MeshError::NonManifold { face: key });
-                }
-            }
-        }
+        let face_count = count_faces(lin.iter().map(|t| [t[0], t[1], t[2], t[3]]))?;
         let mut faces: Vec<BoundaryFace> = face_count
             .values()
             .filter(|&&(_, _, c)| c == 1)
@@ -332,18 +321,7 @@ impl TetMesh {
             key.sort_unstable();
             marks.insert(key, *m);
         }
-        let mut count: HashMap<[u32; 3], (u32, u8, u8)> = HashMap::new();
-        for (i, t) in tets.iter().enumerate() {
-            for (f, tri) in TET_FACES.iter().enumerate() {
-                let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
-                key.sort_unstable();
-                let e = count.entry(key).or_insert((i as u32, f as u8, 0));
-                e.2 += 1;
-                if e.2 > 2 {
-                    return Err(MeshError::NonManifold { face: key });
-                }
-            }
-        }
+        let count = count_faces(tets.iter().map(|t| [t[0], t[1], t[2], t[3]]))?;
         let mut faces = Vec::new();
         for (key, &(tet, local, c)) in &count {
             if c == 1 {
@@ -489,6 +467,27 @@ impl TetMesh {
         }
         Ok(())
     }
+}
+
+/// For each face (sorted vertex triple): the first tetrahedron having it, its local face, and
+/// the number of tetrahedra sharing it.
+type FaceCount = HashMap<[u32; 3], (u32, u8, u8)>;
+
+/// Count the faces of `tets`; a face of more than two tetrahedra is an error.
+fn count_faces(tets: impl Iterator<Item = [u32; 4]>) -> Result<FaceCount, MeshError> {
+    let mut count = FaceCount::new();
+    for (i, t) in tets.enumerate() {
+        for (f, tri) in TET_FACES.iter().enumerate() {
+            let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
+            key.sort_unstable();
+            let e = count.entry(key).or_insert((i as u32, f as u8, 0));
+            e.2 += 1;
+            if e.2 > 2 {
+                return Err(MeshError::NonManifold { face: key });
+            }
+        }
+    }
+    Ok(count)
 }
 
 /// Whether each tetrahedron has an edge node off its edge's midpoint.
