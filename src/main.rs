@@ -124,6 +124,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// The thesis' numbers for the table view of `helisim rft` (experiment sets only).
+fn thesis_column(case: &helisim::case::Case, opts: rft::RftOptions) -> String {
+    use helisim::case::CaseSet;
+    let channel = match case.case.set {
+        CaseSet::Channel1Experiment => 1,
+        CaseSet::Channel2Experiment => 2,
+        _ => return String::new(),
+    };
+    let v = reference::thesis_values(channel, &case.case.name, opts.coefficients == Coefficients::Lauga);
+    let rft = v.rft.map_or("-".into(), |(u, w, f)| format!("{u:.4e}, {w:.4} ({f} Hz)"));
+    let exp = v.experiment.map_or("-".into(), |(u, w)| format!("{u:.4e}, {w:.4}"));
+    format!("{rft} | {exp}")
+}
+
 fn run(cli: Cli) -> Result<()> {
     let stdout = std::io::stdout();
     let mut so = stdout.lock();
@@ -134,8 +148,19 @@ fn run(cli: Cli) -> Result<()> {
             if !json {
                 writeln!(
                     so,
-                    "{:<8} {:<20} {:<26} {:>9} {:>12} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8}",
-                    "case", "set", "model", "f [Hz]", "U [m/s]", "Omega[Hz]", "U*", "Omega*", "Cn", "Ct", "U/V"
+                    "{:<8} {:<20} {:<26} {:>9} {:>12} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8}   {}",
+                    "case",
+                    "set",
+                    "model",
+                    "f [Hz]",
+                    "U [m/s]",
+                    "Omega[Hz]",
+                    "U*",
+                    "Omega*",
+                    "Cn",
+                    "Ct",
+                    "U/V",
+                    "thesis RFT U, Omega (at its f) | measured U, Omega"
                 )?;
             }
             for (path, case) in &cases {
@@ -165,7 +190,7 @@ fn run(cli: Cli) -> Result<()> {
                 } else {
                     writeln!(
                         so,
-                        "{:<8} {:<20} {:<26} {:>9.4} {:>12.4e} {:>10.5} {:>10.5} {:>10.5} {:>9.4} {:>9.4} {:>8.4}",
+                        "{:<8} {:<20} {:<26} {:>9.4} {:>12.4e} {:>10.5} {:>10.5} {:>10.5} {:>9.4} {:>9.4} {:>8.4}   {}",
                         rec.case,
                         rec.set,
                         rec.model,
@@ -176,7 +201,8 @@ fn run(cli: Cli) -> Result<()> {
                         rec.omega_star,
                         rec.cn.unwrap_or(f64::NAN),
                         rec.ct.unwrap_or(f64::NAN),
-                        rec.u_over_v
+                        rec.u_over_v,
+                        thesis_column(case, opts)
                     )?;
                 }
                 if let Some(dir) = &trajectory {

@@ -164,6 +164,31 @@ impl Table {
     }
 }
 
+/// The thesis' own numbers for a robot of an experiment set: `(U [m/s], Omega [Hz])` of its RFT
+/// table for the given coefficients (`lauga` = its RFTwall columns) and of the measurements.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThesisValues {
+    /// The thesis' RFT result, with the frequency it used.
+    pub rft: Option<(f64, f64, f64)>,
+    /// The measurement (mean U, mean Omega).
+    pub experiment: Option<(f64, f64)>,
+}
+
+/// Look up the thesis' values of robot `name` in channel `channel` (1 or 2).
+pub fn thesis_values(channel: u8, name: &str, lauga: bool) -> ThesisValues {
+    let get = |table: &str, cols: [&str; 2]| -> Option<(f64, f64)> {
+        let t = Table::builtin(table).ok()?;
+        Some((t.number(name, cols[0]).ok()??, t.number(name, cols[1]).ok()??))
+    };
+    let rft_cols = if lauga { ["U_rftwall_m_s", "Omega_rftwall_hz"] } else { ["U_rft_m_s", "Omega_rft_hz"] };
+    let rft_table = format!("rft_channel{channel}");
+    let rft = get(&rft_table, rft_cols).and_then(|(u, w)| {
+        let f = Table::builtin(&rft_table).ok()?.number(name, "f_hz").ok()??;
+        Some((u, w, f))
+    });
+    ThesisValues { rft, experiment: get(&format!("experiments_channel{channel}"), ["U_m_s", "Omega_hz"]) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
