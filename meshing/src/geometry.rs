@@ -1,0 +1,325 @@
+//! The swimmer-in-channel domain as signed distance functions, with its analytic volume and
+//! areas — the reference the mesh generator is checked against.
+//!
+//! Sign convention: every `*_distance` is negative inside the named solid (or, for
+//! [`SwimmerDomain::fluid_distance`], inside the fluid) and its magnitude is the Euclidean
+//! distance to the surface outside the solid (a lower bound inside, where unions are involved).
+//!
+//! - **Channel**: the cylinder `y^2 + (z + offset)^2 < R^2`, `|x - x_mid| < L/2`, centred on the
+//!   swimmer's mid-length `x_mid`; the swimmer axis is the x axis, displaced by `offset` towards
+//!   -z from the channel axis (DESIGN.md section 3).
+//! - **Body**: cylinder `0 <= x <= c`, radius `a`, and a hemisphere of radius `a` centred at
+//!   `(c, 0, 0)` (or a flat front face).
+//! - **Tail**: the true helical tube of radius `r` around the [`Helix`] centre line, with a flat
+//!   root face in the body's rear plane and a flat tip; or the thesis' straight cylinder along
+//!   `-x` of length `L_tail`.
+
+use crate::helix::Helix;
+
+/// Which tail surface is meshed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TailShape {
+    /// The true helical tube around the centre line.
+    Helical,
+    /// The straight reference cylinder of the thesis' ALE model.
+    Straight,
+}
+
+/// The swimmer in its channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwimmerDomain {
+    /// Channel radius.
+    pub channel_radius: f64,
+    /// Channel length.
+    pub channel_length: f64,
+    /// Swimmer axis offset from the channel axis (towards -z).
+    pub offset: f64,
+    /// Body radius.
+    pub body_radius: f64,
+    /// Length of the body's cylindrical part.
+    pub cylinder_length: f64,
+    /// Hemispherical nose (otherwise flat).
+    pub hemisphere: bool,
+    /// Tail centre line.
+    pub helix: Helix,
+    /// Filament radius.
+    pub filament_radius: f64,
+    /// Tail form.
+    pub tail: TailShape,
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+impl SwimmerDomain {
+    /// Total body length.
+    pub fn body_length(&self) -> f64 {
+        self.cylinder_length + if self.hemisphere { self.body_radius } else { 0.0 }
+    }
+
+    /// The x of the swimmer's mid-length (the channel is centred there).
+    pub fn mid_x(&self) -> f64 {
+        0.5 * (self.body_length() - self.helix.length())
+    }
+
+    /// Signed distance to the channel wall and ends (negative inside the channel).
+    pub fn channel_distance(&self, p: [f64; 3]) -> f64 {
+        let rho = p[1].hypot(p[2] + self.offset);
+        let qx = rho - self.channel_radius;
+        let qy = (p[0] - self.mid_x()).abs() - 0.5 * self.channel_length;
+        let outside = qx.max(0.0).hypot(qy.max(0.0));
+        outside + qx.max(qy).min(0.0)
+    }
+
+    /// Signed distance to the body (negative inside).
+    pub fn body_distance(&self, p: [f64; 3]) -> f64 {
+        let a = self.body_radius;
+        let c = self.cylinder_length;
+        let r = p[1].hypot(p[2]);
+        let qx = r - a;
+        let qy = (-p[0]).max(p[0] - c);
+        let cyl = qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0);
+        if self.hemisphere {
+            let sph = norm([p[0] - c, p[1], p[2]]) - a;
+            // The union of the cylinder and the front half-ball (the rear half lies inside the
+            // cylinder's end region only where x < c, which the cylinder covers).
+            cyl.min(if p[0] >= c { sph } else { sph.max(c - p[0]) })
+        } else {
+            cyl
+        }
+    }
+
+    /// The centre-line parameter `s` of the point of the tail's centre line closest to `p`, and
+    /// that distance.
+    pub fn closest_on_centre_line(&self, p: [f64; 3]) -> (f64, f64) {
+        let h = &self.helix;
+        let l = h.length();
+        // Coarse search at 1/48 of a wavelength (and at most 0.02), then Newton on
+        // g(s) = (c(s) - p) . c'(s) = 0, kept inside [0, L].
+        let step = (h.wavelength() / 48.0).min(0.02);
+        let n = (l / step).ceil() as usize;
+        let d2 = |s: f64| {
+            let c = h.point(s);
+            (c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2) + (c[2] - p[2]).powi(2)
+        };
+        let mut best = (0.0, d2(0.0));
+        for k in 1..=n {
+            let s = l * k as f64 / n as f64;
+            let v = d2(s);
+            if v < best.1 {
+                best = (s, v);
+            }
+        }
+        let mut s = best.0;
+        for _ in 0..20 {
+            let e = 1e-6;
+            let g = |s: f64| {
+                let c = h.point(s);
+                let d = h.derivative(s);
+                (c[0] - p[0]) * d[0] + (c[1] - p[1]) * d[1] + (c[2] - p[2]) * d[2]
+            };
+            let gs = g(s);
+            let dg = (g((s + e).min(l)) - g((s - e).max(0.0))) / ((s + e).min(l) - (s - e).max(0.0));
+            if dg.abs() < 1e-300 {
+                break;
+            }
+            let next = (s - gs / dg).clamp(0.0, l);
+            let converged = (next - s).abs() < 1e-13;
+            if d2(next) <= d2(s) {
+                s = next;
+            } else {
+                break;
+            }
+            if converged {
+                break;
+            }
+        }
+        (s, d2(s).sqrt())
+    }
+
+    /// Signed distance to the tail (negative inside).
+    pub fn tail_distance(&self, p: [f64; 3]) -> f64 {
+        let r = self.filament_radius;
+        let l = self.helix.length();
+        match self.tail {
+            TailShape::Straight => {
+                let qx = p[1].hypot(p[2]) - r;
+                let qy = p[0].max(-l - p[0]);
+                qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
+            }
+            TailShape::Helical => {
+                let (s, d) = self.closest_on_centre_line(p);
+                // Flat end faces at both ends: beyond an end the distance is to the end disc.
+                let end = |s_end: f64, outward: f64| {
+                    let c = self.helix.point(s_end);
+                    let t = self.helix.derivative(s_end);
+                    let tn = t.norm();
+                    let t = [outward * t[0] / tn, outward * t[1] / tn, outward * t[2] / tn];
+                    let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+                    let along = v[0] * t[0] + v[1] * t[1] + v[2] * t[2];
+                    let radial = (norm(v).powi(2) - along * along).max(0.0).sqrt();
+                    (along, radial)
+                };
+                let (along_tip, radial_tip) = end(l, 1.0);
+                let (along_root, radial_root) = end(0.0, -1.0);
+                if s >= l && along_tip > 0.0 {
+                    (radial_tip - r).max(0.0).hypot(along_tip)
+                } else if s <= 0.0 && along_root > 0.0 {
+                    (radial_root - r).max(0.0).hypot(along_root)
+                } else {
+                    d - r
+                }
+            }
+        }
+    }
+
+    /// Signed distance of the fluid domain (negative in the fluid): inside the channel, outside
+    /// the body and the tail.
+    pub fn fluid_distance(&self, p: [f64; 3]) -> f64 {
+        self.channel_distance(p).max(-self.body_distance(p)).max(-self.tail_distance(p))
+    }
+
+    /// Arc length of the tail's centre line (straight: its length).
+    pub fn tail_arc_length(&self) -> f64 {
+        match self.tail {
+            TailShape::Helical => self.helix.arc_length(),
+            TailShape::Straight => self.helix.length(),
+        }
+    }
+
+    /// Exact fluid volume: channel minus body minus tail (a tube of radius `r` swept
+    /// perpendicularly along a curve of length `S` has volume `pi r^2 S` while its curvature
+    /// radius exceeds `r`).
+    pub fn fluid_volume(&self) -> f64 {
+        use std::f64::consts::PI;
+        let a = self.body_radius;
+        let body = PI * a * a * self.cylinder_length + if self.hemisphere { 2.0 / 3.0 * PI * a.powi(3) } else { 0.0 };
+        let tail = PI * self.filament_radius.powi(2) * self.tail_arc_length();
+        PI * self.channel_radius.powi(2) * self.channel_length - body - tail
+    }
+
+    /// Exact body surface area in contact with the fluid (the tail's root disc excluded).
+    pub fn body_area(&self) -> f64 {
+        use std::f64::consts::PI;
+        let a = self.body_radius;
+        let front = if self.hemisphere { 2.0 * PI * a * a } else { PI * a * a };
+        2.0 * PI * a * self.cylinder_length + front + PI * a * a - PI * self.filament_radius.powi(2)
+    }
+
+    /// Exact tail surface area: the tube and its tip disc.
+    pub fn tail_area(&self) -> f64 {
+        use std::f64::consts::PI;
+        let r = self.filament_radius;
+        2.0 * PI * r * self.tail_arc_length() + PI * r * r
+    }
+
+    /// The smallest curvature radius of the centre line (sampled), which must exceed the
+    /// filament radius for the tube to be a valid surface.
+    pub fn min_curvature_radius(&self) -> f64 {
+        let h = &self.helix;
+        let n = 4000;
+        let mut min = f64::INFINITY;
+        for k in 1..n {
+            let s = h.length() * k as f64 / n as f64;
+            let e = 1e-5;
+            let d1 = h.derivative(s);
+            let d2 = {
+                let a = h.derivative(s + e);
+                let b = h.derivative(s - e);
+                [(a[0] - b[0]) / (2.0 * e), (a[1] - b[1]) / (2.0 * e), (a[2] - b[2]) / (2.0 * e)]
+            };
+            let cross = [d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]];
+            let kappa = norm(cross) / d1.norm().powi(3);
+            if kappa > 0.0 {
+                min = min.min(1.0 / kappa);
+            }
+        }
+        min
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::helix::{Envelope, Handedness};
+
+    fn domain(b: f64, lambda: f64, tail: TailShape) -> SwimmerDomain {
+        SwimmerDomain {
+            channel_radius: 1.8,
+            channel_length: 50.0,
+            offset: 0.0,
+            body_radius: 0.79,
+            cylinder_length: 3.21,
+            hemisphere: true,
+            helix: Helix::new(b, lambda, 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0).unwrap(),
+            filament_radius: 0.05,
+            tail,
+        }
+    }
+
+    #[test]
+    fn body_distance_at_known_points() {
+        let d = domain(0.2, 1.6, TailShape::Helical);
+        assert!((d.body_distance([1.0, 1.0, 0.0]) - 0.21).abs() < 1e-12);
+        assert!((d.body_distance([4.5, 0.0, 0.0]) - 0.5).abs() < 1e-12);
+        assert!((d.body_distance([-0.3, 0.2, 0.0]) - 0.3).abs() < 1e-12);
+        assert!(d.body_distance([2.0, 0.0, 0.0]) < 0.0);
+        assert!((d.body_distance([3.21 + 0.79, 0.0, 0.0])).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tail_distance_matches_brute_force_sampling() {
+        let d = domain(0.4, 0.8, TailShape::Helical);
+        let pts = [[-2.0, 0.3, 0.1], [-4.0, -0.2, 0.45], [-1.3, 0.0, -0.39], [-3.33, 0.1, 0.0]];
+        for p in pts {
+            let (_, dist) = d.closest_on_centre_line(p);
+            let brute = (0..=200_000)
+                .map(|k| {
+                    let c = d.helix.point(4.8 * k as f64 / 200_000.0);
+                    norm([c[0] - p[0], c[1] - p[1], c[2] - p[2]])
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(dist <= brute + 1e-9 && brute - dist < 1e-6, "{p:?}: {dist} vs {brute}");
+        }
+    }
+
+    #[test]
+    fn points_on_the_tube_are_at_zero_distance() {
+        let d = domain(0.3, 1.2, TailShape::Helical);
+        for k in 1..50 {
+            let s = 0.2 + 4.4 * k as f64 / 50.0;
+            let c = d.helix.point(s);
+            let t = d.helix.derivative(s);
+            // A unit normal: t x e_x, normalised (t is never parallel to e_x here).
+            let n = [0.0, t[2], -t[1]];
+            let nn = norm(n);
+            let p = [c[0], c[1] + 0.05 * n[1] / nn, c[2] + 0.05 * n[2] / nn];
+            assert!(d.tail_distance(p).abs() < 1e-8, "s = {s}: {}", d.tail_distance(p));
+        }
+    }
+
+    #[test]
+    fn fluid_distance_sign() {
+        let d = domain(0.2, 1.6, TailShape::Straight);
+        assert!(d.fluid_distance([10.0, 0.0, 0.0]) < 0.0); // in front of the swimmer
+        assert!(d.fluid_distance([2.0, 0.0, 0.0]) > 0.0); // in the body
+        assert!(d.fluid_distance([-2.0, 0.0, 0.0]) > 0.0); // in the straight tail
+        assert!(d.fluid_distance([-2.0, 0.2, 0.0]) < 0.0);
+        assert!(d.fluid_distance([0.0, 1.9, 0.0]) > 0.0); // beyond the wall
+        assert!((d.channel_distance([0.0, 1.8, 0.0])).abs() < 1e-12);
+    }
+
+    #[test]
+    fn analytic_measures() {
+        use std::f64::consts::PI;
+        let d = domain(0.2, 1.6, TailShape::Straight);
+        let body = PI * 0.79f64.powi(2) * 3.21 + 2.0 / 3.0 * PI * 0.79f64.powi(3);
+        let tail = PI * 0.05f64.powi(2) * 4.8;
+        assert!((d.fluid_volume() - (PI * 1.8f64.powi(2) * 50.0 - body - tail)).abs() < 1e-9);
+        let h = domain(0.4, 0.8, TailShape::Helical);
+        assert!(h.tail_arc_length() > 3.0 * 4.8, "D6 arc length {}", h.tail_arc_length());
+        // The D6 centre line curves with radius > the filament radius: a valid tube.
+        assert!(h.min_curvature_radius() > 0.05, "{}", h.min_curvature_radius());
+    }
+}
