@@ -148,7 +148,7 @@ fn run(cli: Cli) -> Result<()> {
             if !json {
                 writeln!(
                     so,
-                    "{:<8} {:<20} {:<26} {:>9} {:>12} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8}   {}",
+                    "{:<8} {:<20} {:<26} {:>9} {:>12} {:>10} {:>10} {:>10} {:>9} {:>9} {:>8}   thesis RFT U, Omega (at its f) | measured U, Omega",
                     "case",
                     "set",
                     "model",
@@ -160,7 +160,6 @@ fn run(cli: Cli) -> Result<()> {
                     "Cn",
                     "Ct",
                     "U/V",
-                    "thesis RFT U, Omega (at its f) | measured U, Omega"
                 )?;
             }
             for (path, case) in &cases {
