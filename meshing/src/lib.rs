@@ -8,6 +8,7 @@
 //! Conventions (DESIGN.md section 3): `x` is the swimmer axis pointing forward (tail to nose),
 //! the rear face of the body is at `x = 0`, the tail runs from the joint back to `x = -L`.
 
+pub mod bisection;
 pub mod geometry;
 pub mod gmsh;
 pub mod helix;
