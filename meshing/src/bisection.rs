@@ -66,9 +66,7 @@ impl Refiner {
         let mut a = t.v;
         a[k] = z;
         let mut b = [0u32; 4];
-        for i in 0..k {
-            b[i] = t.v[i + 1];
-        }
+        b[..k].copy_from_slice(&t.v[1..=k]);
         b[k] = z;
         b[(k + 1)..4].copy_from_slice(&t.v[(k + 1)..4]);
         [Tagged { v: a, tag }, Tagged { v: b, tag }]
