@@ -381,3 +381,22 @@ pub fn all_checks() -> Vec<Check> {
     out.extend(rotating_sphere().0);
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checks_serialise_with_the_documented_keys() {
+        let c = Check::error("p", "q", 1.0, 1.0, 0.1, 10, 0.5);
+        let v = serde_json::to_value(&c).unwrap();
+        for key in ["problem", "quantity", "computed", "exact", "rel_error", "tolerance", "dofs", "seconds"] {
+            assert!(v.get(key).is_some(), "{key}");
+        }
+        assert!(c.passed);
+        assert!(!Check::error("p", "q", 1.2, 1.0, 0.1, 10, 0.5).passed);
+        // Orders: higher than the theory passes, lower than 90 % of it fails.
+        assert!(Check::order("p", "q", 3.3, 2.0, 0.1, 1, 0.0).passed);
+        assert!(!Check::order("p", "q", 1.7, 2.0, 0.1, 1, 0.0).passed);
+    }
+}

@@ -159,3 +159,27 @@ fn corrected_trajectory_advances_on_a_helical_path() {
     let max_r = path.iter().map(|p| p.position.y.hypot(p.position.z)).fold(0.0, f64::max);
     assert!(max_r < 0.1 * end.position.x.abs());
 }
+
+#[test]
+fn projector_form_equals_the_frenet_serret_frame_form() {
+    // The thesis builds C_RCR = R C_nt R^T with R = [b n t] the Frenet-Serret frame (eqs
+    // 3.12-3.16, 3.43). Since the binormal and normal coefficients are equal, this is the
+    // projector -(Cn (I - t t^T) + Ct t t^T) used in resistance.rs: check it at points of a helix.
+    use nalgebra::{Matrix3, Vector3};
+    let h = Helix::new(0.3, 1.2, 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0).unwrap();
+    let (cn, ct) = (30.0, 18.0);
+    for k in 1..20 {
+        let s = 4.8 * k as f64 / 20.0;
+        let e = 1e-4;
+        let d1 = h.derivative(s);
+        let d2 = (h.derivative(s + e) - h.derivative(s - e)) / (2.0 * e);
+        let t = d1.normalize();
+        let b = d1.cross(&d2).normalize();
+        let n = b.cross(&t);
+        let r = Matrix3::from_columns(&[b, n, t]);
+        let c = Matrix3::from_diagonal(&Vector3::new(-cn, -cn, -ct));
+        let frenet = r * c * r.transpose();
+        let projector = -(cn * (Matrix3::identity() - t * t.transpose()) + ct * t * t.transpose());
+        assert!((frenet - projector).norm() < 1e-9, "s = {s}");
+    }
+}

@@ -43,8 +43,6 @@ pub struct Ldlt {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     signs: Vec<i8>,
-    /// Pivots the regularisation had to correct in the last factorisation.
-    pub regularised_pivots: usize,
 }
 
 impl Ldlt {
@@ -87,7 +85,6 @@ impl Ldlt {
             symbolic,
             l_values,
             signs,
-            regularised_pivots: 0,
         };
         s.refactor(a)?;
         Ok(s)
@@ -122,6 +119,8 @@ impl Ldlt {
                 Default::default(),
             )
             .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+        // faer's sparse LDL^T returns the factor, not the count of regularised pivots; the
+        // refinement against the unregularised matrix below is what guards the accuracy.
         let _ = info;
         Ok(())
     }
