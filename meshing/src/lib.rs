@@ -18,5 +18,6 @@ pub mod mesh;
 pub mod p2;
 pub mod quadrature;
 pub mod structured;
+pub mod tube;
 
 pub use mesh::{BoundaryFace, Marker, MeshError, MeshQuality, TetMesh};
