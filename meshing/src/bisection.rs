@@ -86,33 +86,8 @@ pub fn graded_box(
     size: impl Fn([f64; 3]) -> f64,
     max_levels: usize,
 ) -> LinearMesh {
-    let id = |i: usize, j: usize, k: usize| (i + (n[0] + 1) * (j + (n[1] + 1) * k)) as u32;
-    let mut points = Vec::new();
-    for k in 0..=n[2] {
-        for j in 0..=n[1] {
-            for i in 0..=n[0] {
-                let f = |d: usize, m: usize| lo[d] + (hi[d] - lo[d]) * m as f64 / n[d] as f64;
-                points.push([f(0, i), f(1, j), f(2, k)]);
-            }
-        }
-    }
-    const PERMS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
-    let mut tets = Vec::new();
-    for k in 0..n[2] {
-        for j in 0..n[1] {
-            for i in 0..n[0] {
-                for p in PERMS {
-                    let mut c = [i, j, k];
-                    let mut v = [id(c[0], c[1], c[2]), 0, 0, 0];
-                    for (s, &d) in p.iter().enumerate() {
-                        c[d] += 1;
-                        v[s + 1] = id(c[0], c[1], c[2]);
-                    }
-                    tets.push(Tagged { v, tag: 3 });
-                }
-            }
-        }
-    }
+    let (points, kuhn) = crate::structured::kuhn_box(lo, hi, n);
+    let mut tets: Vec<Tagged> = kuhn.into_iter().map(|v| Tagged { v, tag: 3 }).collect();
     let mut r = Refiner { points, midpoints: HashMap::new() };
     // Each round bisects every too-large tetrahedron once, then closes the hanging nodes.
     for _ in 0..3 * max_levels {

@@ -30,14 +30,10 @@ pub fn split_prism(v: [u32; 6]) -> [[u32; 4]; 3] {
     }
 }
 
-/// The box `[lo, hi]` with `n[d]` cubes along each axis, six Kuhn tetrahedra per cube (all
-/// straight). Every boundary face gets `marker(face vertices)`.
-pub fn box_mesh(
-    lo: [f64; 3],
-    hi: [f64; 3],
-    n: [usize; 3],
-    marker: impl Fn([[f64; 3]; 3]) -> Marker,
-) -> Result<TetMesh, MeshError> {
+/// The Kuhn (Freudenthal) triangulation of the box `[lo, hi]` with `n[d]` cubes along each
+/// axis: per cube the six simplices `(v, v + e_p1, v + e_p1 + e_p2, v + e_p1 + e_p2 + e_p3)`
+/// over the permutations `p`, vertices in that path order (which newest-vertex bisection uses).
+pub fn kuhn_box(lo: [f64; 3], hi: [f64; 3], n: [usize; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
     let id = |i: usize, j: usize, k: usize| (i + (n[0] + 1) * (j + (n[1] + 1) * k)) as u32;
     let mut pts = Vec::new();
     for k in 0..=n[2] {
@@ -65,6 +61,18 @@ pub fn box_mesh(
             }
         }
     }
+    (pts, tets)
+}
+
+/// The box `[lo, hi]` with `n[d]` cubes along each axis, six Kuhn tetrahedra per cube (all
+/// straight). Every boundary face gets `marker(face vertices)`.
+pub fn box_mesh(
+    lo: [f64; 3],
+    hi: [f64; 3],
+    n: [usize; 3],
+    marker: impl Fn([[f64; 3]; 3]) -> Marker,
+) -> Result<TetMesh, MeshError> {
+    let (pts, tets) = kuhn_box(lo, hi, n);
     TetMesh::from_linear(pts, tets, marker, |_, p, _| p)
 }
 
