@@ -148,6 +148,11 @@ pub fn tet_volume(p: [[f64; 3]; 4]) -> f64 {
     dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0
 }
 
+/// Signed volume of the straight tetrahedron on the first four node ids of `t`.
+fn vertex_volume(points: &[[f64; 3]], t: &[u32]) -> f64 {
+    tet_volume([points[t[0] as usize], points[t[1] as usize], points[t[2] as usize], points[t[3] as usize]])
+}
+
 /// The six dihedral angles of a straight tetrahedron, degrees.
 pub fn dihedral_angles(p: [[f64; 3]; 4]) -> [f64; 6] {
     // The dihedral angle at edge (a, b) is the angle between the faces containing it, i.e.
@@ -190,12 +195,7 @@ impl TetMesh {
         let mut points = points;
         let mut lin = tets;
         for (i, t) in lin.iter_mut().enumerate() {
-            let v = tet_volume([
-                points[t[0] as usize],
-                points[t[1] as usize],
-                points[t[2] as usize],
-                points[t[3] as usize],
-            ]);
+            let v = vertex_volume(&points, t);
             if v.abs() < 1e-300 {
                 return Err(MeshError::Degenerate { tet: i });
             }
@@ -305,12 +305,7 @@ impl TetMesh {
         let new_points: Vec<[f64; 3]> = order.iter().map(|&o| points[o as usize]).collect();
         let tets: Vec<[u32; 10]> = tets.iter().map(|t| t.map(|n| new_id[n as usize])).collect();
         for (i, t) in tets.iter().enumerate() {
-            let v = tet_volume([
-                new_points[t[0] as usize],
-                new_points[t[1] as usize],
-                new_points[t[2] as usize],
-                new_points[t[3] as usize],
-            ]);
+            let v = vertex_volume(&new_points, t);
             if v.is_nan() || v <= 0.0 {
                 return Err(MeshError::Degenerate { tet: i });
             }
@@ -447,18 +442,8 @@ impl TetMesh {
     /// Every boundary face is marked and every interior face is shared by exactly two
     /// tetrahedra (checked again from scratch).
     pub fn check_topology(&self) -> Result<(), MeshError> {
-        let mut count: HashMap<[u32; 3], u32> = HashMap::new();
-        for t in &self.tets {
-            for tri in TET_FACES {
-                let mut key = [t[tri[0]], t[tri[1]], t[tri[2]]];
-                key.sort_unstable();
-                *count.entry(key).or_default() += 1;
-            }
-        }
-        if let Some((k, _)) = count.iter().find(|(_, &c)| c > 2) {
-            return Err(MeshError::NonManifold { face: *k });
-        }
-        let boundary = count.values().filter(|&&c| c == 1).count();
+        let count = count_faces(self.tets.iter().map(|t| [t[0], t[1], t[2], t[3]]))?;
+        let boundary = count.values().filter(|&&(_, _, c)| c == 1).count();
         if boundary != self.faces.len() {
             return Err(MeshError::Unmarked { tet: 0 });
         }

@@ -107,8 +107,9 @@ impl Ldlt {
             dynamic_regularization_epsilon: 1e-13 * scale,
         };
         let mut mem = MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
-        let info = self
-            .symbolic
+        // faer's sparse LDL^T returns a view of the factor (not the count of regularised pivots);
+        // the refinement against the unregularised matrix in `solve` guards the accuracy.
+        self.symbolic
             .factorize_numeric_ldlt(
                 &mut self.l_values,
                 mat,
@@ -119,9 +120,6 @@ impl Ldlt {
                 Default::default(),
             )
             .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
-        // faer's sparse LDL^T returns the factor, not the count of regularised pivots; the
-        // refinement against the unregularised matrix below is what guards the accuracy.
-        let _ = info;
         Ok(())
     }
 
