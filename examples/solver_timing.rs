@@ -1,5 +1,7 @@
-//! Timing of assembly, factorisation and solve on the sphere-in-tube mesh.
-//! `cargo run --release --example solver_timing -- N LAYERS`
+//! Timing of assembly, factorisation and solve on the sphere-in-tube mesh (a/R = 0.3, closed
+//! ends at +-4R), and its drag factor K. `cargo run --release --example solver_timing -- N LAYERS`;
+//! `ORDERING=amd` for faer's AMD; `EXPORT=file.mtx` writes the factorised matrix for
+//! `benches/pardiso_compare.py`.
 use helisim::fem::stokes::Loads;
 use helisim::fem::Stokes;
 use meshing::mesh::markers;
@@ -41,6 +43,16 @@ fn main() {
             }
         }
     }
+    // The drag of the same run against Haberman-Sayre (docs/fem.md quotes these).
+    let drag = 6.0 * std::f64::consts::PI * 0.3;
+    let (fr, _) = s.reaction(&sol, markers::BODY, [0.0; 3]);
+    let (ft, _) = s.traction_integral(&sol, markers::BODY, [0.0; 3]);
+    println!(
+        "K reaction {:.4}, K traction {:.4}, Haberman-Sayre {:.4}",
+        -fr[0] / drag,
+        -ft[0] / drag,
+        helisim::validation::haberman_sayre(0.3)
+    );
     println!("tets {} dofs {} free {} nnz {} | mesh {t_mesh:.2}s assembly {:.2}s factor {:.2}s solve {t_solve:.2}s (refinements {}, residual {:.1e})",
         mesh.tets.len(), s.dofs().len(), s.free_dofs(), s.matrix().nnz(), s.timings.0, s.timings.1, sol.stats.refinements, sol.stats.residual);
 }
