@@ -20,5 +20,6 @@ pub mod quadrature;
 pub mod record;
 pub mod reference;
 pub mod rft;
+pub mod swimming;
 pub mod validation;
 pub mod vtk;

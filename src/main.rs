@@ -81,12 +81,57 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Mesh a case: graded quadratic tetrahedra of the channel, body and tail.
+    ///
+    /// Writes a VTK XML unstructured grid (VTK_QUADRATIC_TETRA, a `marker` cell field on the
+    /// boundary file OUT.boundary.vtu) and optionally gmsh MSH 4.1; prints the statistics
+    /// (tetrahedra, nodes, Taylor-Hood DOFs, dihedral range and histogram, minimum curved Jacobian,
+    /// volume and area errors against the exact geometry, time). Preset from `mesh.preset`.
+    Mesh {
+        /// Case file.
+        case: PathBuf,
+        /// Output .vtu file.
+        #[arg(long, short = 'o')]
+        out: PathBuf,
+        /// Also write gmsh MSH 4.1 here.
+        #[arg(long)]
+        msh: Option<PathBuf>,
+        /// Print the statistics as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Free swimming by quasi-steady Stokes mobility: U*, Omega*, Q* of a centre case.
+    ///
+    /// Meshes the case, solves the three unit problems (swimmer translating, body turning, tail
+    /// turning) with one factorisation and balances force and torque. Writes DIR/result.json,
+    /// DIR/result.csv, and with `output.vtk` DIR/flow.vtu (lab-frame velocity, pressure) and
+    /// DIR/swimmer.vtu (the swimmer's surface). Rigid-helix tail model only.
+    Run {
+        /// Case file.
+        case: PathBuf,
+        /// Output folder.
+        #[arg(long, short = 'o', default_value = "results")]
+        out: PathBuf,
+        /// Override the mesh preset.
+        #[arg(long, value_enum)]
+        preset: Option<PresetArg>,
+        /// Print the result record as one JSON line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate case files without running anything.
     Check {
         /// Case files or folders.
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PresetArg {
+    Coarse,
+    Standard,
+    Fine,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -304,10 +349,199 @@ fn run(cli: Cli) -> Result<()> {
             anyhow::ensure!(failed == 0, "{failed} verification checks failed");
             Ok(())
         }
+        Command::Mesh { case, out, msh, json } => {
+            let (_, case) = load_cases(&[case])?.remove(0);
+            let (mesh, report) = build_mesh(&case)?;
+            write_mesh_files(&mesh, &out, msh.as_deref())?;
+            let stats = mesh_json(&case, &report);
+            let mut o = std::io::stdout().lock();
+            if json {
+                writeln!(o, "{stats}")?;
+            } else {
+                writeln!(o, "{}", mesh_table(&report))?;
+                writeln!(o, "wrote {}", out.display())?;
+            }
+            Ok(())
+        }
+        Command::Run { case, out, preset, json } => {
+            let (_, mut case) = load_cases(&[case])?.remove(0);
+            if let Some(p) = preset {
+                case.mesh.preset = match p {
+                    PresetArg::Coarse => helisim::case::MeshPreset::Coarse,
+                    PresetArg::Standard => helisim::case::MeshPreset::Standard,
+                    PresetArg::Fine => helisim::case::MeshPreset::Fine,
+                };
+            }
+            run_case(&case, &out, json)
+        }
         Command::Check { inputs } => {
             let cases = load_cases(&inputs)?;
             writeln!(so, "{} case files are valid", cases.len())?;
             Ok(())
         }
     }
+}
+
+fn build_mesh(case: &helisim::case::Case) -> Result<(meshing::TetMesh, meshing::swimmer::MeshReport)> {
+    let d = helisim::swimming::domain(case);
+    meshing::swimmer::swimmer_mesh(&d, &helisim::swimming::mesh_sizes(case))
+        .map_err(|e| anyhow::anyhow!("meshing case {}: {e}", case.case.name))
+}
+
+fn write_mesh_files(mesh: &meshing::TetMesh, out: &Path, msh: Option<&Path>) -> Result<()> {
+    use helisim::vtk;
+    vtk::write(vtk::volume(mesh, &[], &[]), out).with_context(|| format!("writing {}", out.display()))?;
+    let boundary = out.with_extension("boundary.vtu");
+    vtk::write(vtk::boundary(mesh, &[]), &boundary).with_context(|| format!("writing {}", boundary.display()))?;
+    if let Some(m) = msh {
+        atomic::write(m, meshing::gmsh::write_msh(mesh).as_bytes())
+            .with_context(|| format!("writing {}", m.display()))?;
+    }
+    Ok(())
+}
+
+fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> serde_json::Value {
+    let q = &r.quality;
+    let [ev, et, eb] = r.errors();
+    serde_json::json!({
+        "case": case.case.name, "set": case.case.set.as_str(),
+        "tets": q.tets, "nodes": q.nodes, "vertices": q.vertices, "taylor_hood_dofs": r.taylor_hood_dofs,
+        "min_dihedral_deg": q.min_dihedral, "max_dihedral_deg": q.max_dihedral,
+        "dihedral_histogram_10deg": q.histogram.to_vec(), "min_curved_jacobian_ratio": q.min_jacobian_ratio,
+        "volume": r.volume.0, "volume_exact": r.volume.1, "volume_error": ev,
+        "tail_area": r.tail_area.0, "tail_area_exact": r.tail_area.1, "tail_area_error": et,
+        "body_area": r.body_area.0, "body_area_exact": r.body_area.1, "body_area_error": eb,
+        "tail_edges_around": r.tail_edges_around, "straight_boundary_edges": r.straight_boundary_edges,
+        "straightened_edges": r.straightened_edges, "seconds": r.seconds,
+    })
+}
+
+fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
+    let q = &r.quality;
+    let [ev, et, eb] = r.errors();
+    let mut s = format!(
+        "tetrahedra {}  nodes {}  vertices {}  Taylor-Hood DOFs {}\n\
+         dihedral angles {:.2} .. {:.2} deg, min curved Jacobian ratio {:.3}\n\
+         volume error {:+.2e}, tail area {:+.2e}, body area {:+.2e}; {:.1} edges around the filament\n\
+         boundary edges left straight: {} at creases, {} to keep elements valid; {:.2} s\n\
+         dihedral histogram (10-degree bins):",
+        q.tets,
+        q.nodes,
+        q.vertices,
+        r.taylor_hood_dofs,
+        q.min_dihedral,
+        q.max_dihedral,
+        q.min_jacobian_ratio,
+        ev,
+        et,
+        eb,
+        r.tail_edges_around,
+        r.straight_boundary_edges,
+        r.straightened_edges,
+        r.seconds
+    );
+    for (k, n) in q.histogram.iter().enumerate() {
+        if *n > 0 {
+            s += &format!(" {}-{}: {n}", 10 * k, 10 * k + 10);
+        }
+    }
+    s
+}
+
+fn run_case(case: &helisim::case::Case, out: &Path, json: bool) -> Result<()> {
+    use helisim::case::TailModel;
+    if case.solver.tail_model != TailModel::RigidHelix {
+        anyhow::bail!("solver.tail_model = \"travelling-wave\" is not implemented yet (use \"rigid-helix\")");
+    }
+    if case.placement.offset != 0.0 {
+        anyhow::bail!(
+            "off-center cases (placement.offset = {}) are not implemented yet in `run`",
+            case.placement.offset
+        );
+    }
+    if case.mesh.tail_form != helisim::case::TailForm::Helix {
+        anyhow::bail!("`run` needs mesh.tail_form = \"helix\" (the rigid helix model)");
+    }
+    let t0 = std::time::Instant::now();
+    eprintln!("[1/3] meshing {} ...", case.case.name);
+    let (mesh, report) = build_mesh(case)?;
+    eprintln!(
+        "      {} tetrahedra, {} Taylor-Hood DOFs, {:.1} s",
+        report.quality.tets, report.taylor_hood_dofs, report.seconds
+    );
+    eprintln!("[2/3] factorising and solving three unit problems ...");
+    let chi = case.tail.helix().handedness().chi();
+    let fs = helisim::swimming::free_swimming(&mesh, chi).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
+    eprintln!(
+        "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s)",
+        fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1
+    );
+    let f = case.fluid.frequency;
+    let d = case.fluid.length_unit;
+    let mut rec = record::ResultRecord {
+        case: case.case.name.clone(),
+        set: case.case.set.as_str().to_string(),
+        model: "fem-mobility-rigid-helix".into(),
+        f_hz: f,
+        amplitude_mm: case.tail.amplitude * d * 1e3,
+        wavelength_mm: case.tail.wavelength * d * 1e3,
+        u_m_s: fs.u_star * f * d,
+        omega_hz: fs.omega_star * f / (2.0 * std::f64::consts::PI),
+        u_star: fs.u_star,
+        omega_star: fs.omega_star,
+        q_star: Some(fs.q_star),
+        cn: None,
+        ct: None,
+        u_over_v: 0.0,
+        extra: serde_json::Map::new(),
+    };
+    rec.u_over_v = fs.u_star / record::wave_speed(1.0, case.tail.amplitude, case.tail.wavelength);
+    let peak = peak_rss_mb();
+    let extra = serde_json::json!({
+        "Q_m3_s": fs.q_star * f * d.powi(3),
+        "U_star_traction": fs.u_star_traction, "Omega_star_traction": fs.omega_star_traction,
+        "motor_torque_star": fs.motor_torque, "power_star": fs.power,
+        "loads": fs.loads, "unit_loads_translation_body_tail": fs.unit_loads,
+        "tets": report.quality.tets, "dofs": fs.dofs.0, "free_dofs": fs.dofs.1,
+        "mesh_seconds": report.seconds, "factor_seconds": fs.seconds.0, "solve_seconds": fs.seconds.1,
+        "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak,
+        "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
+        "min_dihedral_deg": report.quality.min_dihedral, "max_dihedral_deg": report.quality.max_dihedral,
+    });
+    if let serde_json::Value::Object(m) = extra {
+        rec.extra = m;
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let line = serde_json::to_string(&rec)?;
+    atomic::write(&out.join("result.json"), format!("{line}\n").as_bytes())?;
+    let csv = format!(
+        "case,set,model,U_star,Omega_star,Q_star,U_m_s,Omega_hz,tets,dofs,seconds\n{},{},{},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{},{},{:.2}\n",
+        rec.case, rec.set, rec.model, rec.u_star, rec.omega_star, fs.q_star, rec.u_m_s, rec.omega_hz,
+        report.quality.tets, fs.dofs.0, t0.elapsed().as_secs_f64()
+    );
+    atomic::write(&out.join("result.csv"), csv.as_bytes())?;
+    if case.output.vtk {
+        eprintln!("[3/3] writing VTK ...");
+        write_mesh_files(&mesh, &out.join("swimmer.vtu"), None)?;
+    }
+    if json {
+        println!("{line}");
+    } else {
+        println!(
+            "{}: U* = {:.5e} ({:.4e} m/s), Omega* = {:.5} ({:.4} Hz), Q* = {:.4e}; {} tets, {} DOFs, {:.1} s, peak {:.0} MB",
+            rec.case, rec.u_star, rec.u_m_s, rec.omega_star, rec.omega_hz, fs.q_star, report.quality.tets, fs.dofs.0,
+            t0.elapsed().as_secs_f64(), peak
+        );
+    }
+    Ok(())
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), MB; 0 where unavailable.
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
 }

@@ -6,6 +6,8 @@ mod case_files;
 mod cli;
 mod fem_mobility;
 mod fem_verification;
+mod free_swimming;
 mod mesh_io;
 mod rft_physics;
 mod rft_thesis;
+mod swimmer_mesh;

@@ -83,28 +83,53 @@ pub fn graded_box(
     lo: [f64; 3],
     hi: [f64; 3],
     n: [usize; 3],
-    size: impl Fn([f64; 3]) -> f64,
+    size: impl Fn([f64; 3]) -> f64 + Sync,
     max_levels: usize,
 ) -> LinearMesh {
     let (points, kuhn) = crate::structured::kuhn_box(lo, hi, n);
+    refine(points, kuhn, size, max_levels)
+}
+
+/// A graded mesh of the tensor-product grid `axes` (see [`crate::structured::kuhn_grid`]),
+/// refined like [`graded_box`]. Grid planes stay unions of faces at every level.
+pub fn graded_grid(axes: [&[f64]; 3], size: impl Fn([f64; 3]) -> f64 + Sync, max_levels: usize) -> LinearMesh {
+    let (points, kuhn) = crate::structured::kuhn_grid(axes);
+    refine(points, kuhn, size, max_levels)
+}
+
+fn refine(
+    points: Vec<[f64; 3]>,
+    kuhn: Vec<[u32; 4]>,
+    size: impl Fn([f64; 3]) -> f64 + Sync,
+    max_levels: usize,
+) -> LinearMesh {
+    use rayon::prelude::*;
     let mut tets: Vec<Tagged> = kuhn.into_iter().map(|v| Tagged { v, tag: 3 }).collect();
     let mut r = Refiner { points, midpoints: HashMap::new() };
     // Each round bisects every too-large tetrahedron once, then closes the hanging nodes.
     for _ in 0..3 * max_levels {
-        let mut changed = false;
+        // The size function (distance queries) dominates: evaluate it in parallel.
+        let split: Vec<bool> = tets
+            .par_iter()
+            .map(|t| {
+                let p: Vec<[f64; 3]> = t.v.iter().map(|&i| r.points[i as usize]).collect();
+                let centroid = [
+                    (p[0][0] + p[1][0] + p[2][0] + p[3][0]) / 4.0,
+                    (p[0][1] + p[1][1] + p[2][1] + p[3][1]) / 4.0,
+                    (p[0][2] + p[1][2] + p[2][2] + p[3][2]) / 4.0,
+                ];
+                let longest = (0..4)
+                    .flat_map(|i| (i + 1..4).map(move |j| (i, j)))
+                    .map(|(i, j)| dist(p[i], p[j]))
+                    .fold(0.0, f64::max);
+                longest > size(centroid)
+            })
+            .collect();
+        let changed = split.iter().any(|&s| s);
         let mut next = Vec::with_capacity(tets.len());
-        for t in tets {
-            let p: Vec<[f64; 3]> = t.v.iter().map(|&i| r.points[i as usize]).collect();
-            let centroid = [
-                (p[0][0] + p[1][0] + p[2][0] + p[3][0]) / 4.0,
-                (p[0][1] + p[1][1] + p[2][1] + p[3][1]) / 4.0,
-                (p[0][2] + p[1][2] + p[2][2] + p[3][2]) / 4.0,
-            ];
-            let longest =
-                (0..4).flat_map(|i| (i + 1..4).map(move |j| (i, j))).map(|(i, j)| dist(p[i], p[j])).fold(0.0, f64::max);
-            if longest > size(centroid) {
+        for (t, s) in tets.into_iter().zip(split) {
+            if s {
                 next.extend(r.bisect(t));
-                changed = true;
             } else {
                 next.push(t);
             }

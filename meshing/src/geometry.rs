@@ -5,14 +5,17 @@
 //! [`SwimmerDomain::fluid_distance`], inside the fluid) and its magnitude is the Euclidean
 //! distance to the surface outside the solid (a lower bound inside, where unions are involved).
 //!
-//! - **Channel**: the cylinder `y^2 + (z + offset)^2 < R^2`, `|x - x_mid| < L/2`, centred on the
+//! - **Channel**: the cylinder `y^2 + (z - offset)^2 < R^2`, `|x - x_mid| < L/2`, centred on the
 //!   swimmer's mid-length `x_mid`; the swimmer axis is the x axis, displaced by `offset` towards
-//!   -z from the channel axis (DESIGN.md section 3).
+//!   -z from the channel axis (DESIGN.md section 3: the channel spans `z` from `offset - R` to
+//!   `offset + R`, i.e. -1.4 to 2.2 in the thesis' off-center set).
 //! - **Body**: cylinder `0 <= x <= c`, radius `a`, and a hemisphere of radius `a` centred at
 //!   `(c, 0, 0)` (or a flat front face).
 //! - **Tail**: the true helical tube of radius `r` around the [`Helix`] centre line, with a flat
-//!   root face in the body's rear plane and a flat tip; or the thesis' straight cylinder along
-//!   `-x` of length `L_tail`.
+//!   root face in the body's rear plane and a hemispherical tip cap (a smooth surface that a
+//!   carved mesh follows without a crease; its drag differs from a flat tip's by far less than
+//!   the discretisation error); or the thesis' straight cylinder along `-x` of length `L_tail`
+//!   with a flat tip.
 
 use crate::helix::Helix;
 
@@ -65,7 +68,7 @@ impl SwimmerDomain {
 
     /// Signed distance to the channel wall and ends (negative inside the channel).
     pub fn channel_distance(&self, p: [f64; 3]) -> f64 {
-        let rho = p[1].hypot(p[2] + self.offset);
+        let rho = p[1].hypot(p[2] - self.offset);
         let qx = rho - self.channel_radius;
         let qy = (p[0] - self.mid_x()).abs() - 0.5 * self.channel_length;
         let outside = qx.max(0.0).hypot(qy.max(0.0));
@@ -95,17 +98,21 @@ impl SwimmerDomain {
     pub fn closest_on_centre_line(&self, p: [f64; 3]) -> (f64, f64) {
         let h = &self.helix;
         let l = h.length();
-        // Coarse search at 1/48 of a wavelength (and at most 0.02), then Newton on
-        // g(s) = (c(s) - p) . c'(s) = 0, kept inside [0, L].
-        let step = (h.wavelength() / 48.0).min(0.02);
-        let n = (l / step).ceil() as usize;
+        // The centre line has x = -s, so |c(s) - p| >= |s + p_x|: only parameters within the
+        // distance d0 of the point at s0 = -p_x can be closer. Coarse search there at 1/48 of a
+        // wavelength (at most 0.02), then Newton on g(s) = (c(s) - p) . c'(s) = 0 inside [0, L].
         let d2 = |s: f64| {
             let c = h.point(s);
             (c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2) + (c[2] - p[2]).powi(2)
         };
-        let mut best = (0.0, d2(0.0));
-        for k in 1..=n {
-            let s = l * k as f64 / n as f64;
+        let s0 = (-p[0]).clamp(0.0, l);
+        let d0 = d2(s0).sqrt();
+        let (lo, hi) = ((-p[0] - d0).max(0.0), (-p[0] + d0).min(l));
+        let step = (h.wavelength() / 48.0).min(0.02);
+        let n = ((hi - lo) / step).ceil().max(1.0) as usize;
+        let mut best = (s0, d0 * d0);
+        for k in 0..=n {
+            let s = lo + (hi - lo) * k as f64 / n as f64;
             let v = d2(s);
             if v < best.1 {
                 best = (s, v);
@@ -149,24 +156,22 @@ impl SwimmerDomain {
                 qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
             }
             TailShape::Helical => {
+                // Far from the tail's enclosing cylinder a lower bound is enough (the sign and the
+                // size grading are all that is asked of it there) and saves the curve search.
+                let bound = (p[1].hypot(p[2]) - self.helix.amplitude() - r).max(p[0] - 0.1).max(-l - r - 0.1 - p[0]);
+                if bound > 0.3 {
+                    return bound;
+                }
                 let (s, d) = self.closest_on_centre_line(p);
-                // Flat end faces at both ends: beyond an end the distance is to the end disc.
-                let end = |s_end: f64, outward: f64| {
-                    let c = self.helix.point(s_end);
-                    let t = self.helix.derivative(s_end);
-                    let tn = t.norm();
-                    let t = [outward * t[0] / tn, outward * t[1] / tn, outward * t[2] / tn];
-                    let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-                    let along = v[0] * t[0] + v[1] * t[1] + v[2] * t[2];
-                    let radial = (norm(v).powi(2) - along * along).max(0.0).sqrt();
-                    (along, radial)
-                };
-                let (along_tip, radial_tip) = end(l, 1.0);
-                let (along_root, radial_root) = end(0.0, -1.0);
-                if s >= l && along_tip > 0.0 {
-                    (radial_tip - r).max(0.0).hypot(along_tip)
-                } else if s <= 0.0 && along_root > 0.0 {
-                    (radial_root - r).max(0.0).hypot(along_root)
+                // Flat root face in the body's rear plane; beyond the tip the distance is to the
+                // tip centre (the hemispherical cap).
+                let root = self.helix.point(0.0);
+                let t = self.helix.derivative(0.0).normalize();
+                let v = [p[0] - root[0], p[1] - root[1], p[2] - root[2]];
+                let along_root = -(v[0] * t[0] + v[1] * t[1] + v[2] * t[2]);
+                if s <= 0.0 && along_root > 0.0 {
+                    let radial = (norm(v).powi(2) - along_root * along_root).max(0.0).sqrt();
+                    (radial - r).max(0.0).hypot(along_root)
                 } else {
                     d - r
                 }
@@ -195,7 +200,9 @@ impl SwimmerDomain {
         use std::f64::consts::PI;
         let a = self.body_radius;
         let body = PI * a * a * self.cylinder_length + if self.hemisphere { 2.0 / 3.0 * PI * a.powi(3) } else { 0.0 };
-        let tail = PI * self.filament_radius.powi(2) * self.tail_arc_length();
+        let r = self.filament_radius;
+        let tail = PI * r * r * self.tail_arc_length()
+            + if self.tail == TailShape::Helical { 2.0 / 3.0 * PI * r.powi(3) } else { 0.0 };
         PI * self.channel_radius.powi(2) * self.channel_length - body - tail
     }
 
@@ -207,11 +214,12 @@ impl SwimmerDomain {
         2.0 * PI * a * self.cylinder_length + front + PI * a * a - PI * self.filament_radius.powi(2)
     }
 
-    /// Exact tail surface area: the tube and its tip disc.
+    /// Exact tail surface area: the tube and its tip (hemispherical cap or flat disc).
     pub fn tail_area(&self) -> f64 {
         use std::f64::consts::PI;
         let r = self.filament_radius;
-        2.0 * PI * r * self.tail_arc_length() + PI * r * r
+        let tip = if self.tail == TailShape::Helical { 2.0 * PI * r * r } else { PI * r * r };
+        2.0 * PI * r * self.tail_arc_length() + tip
     }
 
     /// The smallest curvature radius of the centre line (sampled), which must exceed the

@@ -9,6 +9,7 @@
 //! the rear face of the body is at `x = 0`, the tail runs from the joint back to `x = -L`.
 
 pub mod bisection;
+pub mod carving;
 pub mod geometry;
 pub mod gmsh;
 pub mod helix;
@@ -17,7 +18,9 @@ pub use helix::{Envelope, Handedness, Helix, HelixError};
 pub mod mesh;
 pub mod p2;
 pub mod quadrature;
+pub mod smoothing;
 pub mod structured;
+pub mod swimmer;
 pub mod tube;
 
 pub use mesh::{BoundaryFace, Marker, MeshError, MeshQuality, TetMesh};

@@ -79,12 +79,15 @@ pub enum MeshError {
         /// Tetrahedron index.
         tet: usize,
     },
+    /// A mesher parameter is out of range.
+    Parameter(String),
 }
 
 impl std::fmt::Display for MeshError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             MeshError::Degenerate { tet } => write!(f, "tetrahedron {tet} has zero volume"),
+            MeshError::Parameter(msg) => write!(f, "{msg}"),
             MeshError::NonManifold { face } => write!(f, "face {face:?} is shared by more than two tetrahedra"),
             MeshError::InvertedCurved { tet, ratio } => {
                 write!(f, "curved tetrahedron {tet} is inverted (Jacobian ratio {ratio:.3e})")
@@ -191,6 +194,19 @@ impl TetMesh {
         mark: impl Fn([[f64; 3]; 3]) -> Marker,
         project: impl Fn(Marker, [f64; 3], [[f64; 3]; 2]) -> [f64; 3],
     ) -> Result<Self, MeshError> {
+        let mesh = Self::from_linear_unchecked(points, tets, mark, project)?;
+        mesh.check_jacobians()?;
+        Ok(mesh)
+    }
+
+    /// [`TetMesh::from_linear`] without the curved-Jacobian check, for meshers that repair
+    /// inverted curved elements themselves.
+    pub fn from_linear_unchecked(
+        points: Vec<[f64; 3]>,
+        tets: Vec<[u32; 4]>,
+        mark: impl Fn([[f64; 3]; 3]) -> Marker,
+        project: impl Fn(Marker, [f64; 3], [[f64; 3]; 2]) -> [f64; 3],
+    ) -> Result<Self, MeshError> {
         let n_vertices = points.len();
         let mut points = points;
         let mut lin = tets;
@@ -263,13 +279,21 @@ impl TetMesh {
             points[id as usize] = p;
         }
         let curved = curved_flags(&points, &tets);
-        let mesh = TetMesh { points, n_vertices, tets, faces, curved };
-        let q = mesh.quality();
-        if q.min_jacobian_ratio <= 0.0 {
-            let (tet, ratio) = mesh.worst_jacobian();
+        Ok(TetMesh { points, n_vertices, tets, faces, curved })
+    }
+
+    /// Error if a curved element has a non-positive Jacobian determinant somewhere.
+    pub fn check_jacobians(&self) -> Result<(), MeshError> {
+        let (tet, ratio) = self.worst_jacobian();
+        if ratio <= 0.0 {
             return Err(MeshError::InvertedCurved { tet, ratio });
         }
-        Ok(mesh)
+        Ok(())
+    }
+
+    /// Recompute which elements are curved (after moving mid-edge nodes).
+    pub fn update_curved(&mut self) {
+        self.curved = curved_flags(&self.points, &self.tets);
     }
 
     /// Build a mesh from given quadratic tetrahedra (VTK node order, any node numbering) and
@@ -350,13 +374,17 @@ impl TetMesh {
         [t[l[0]], t[l[1]], t[l[2]], t[l[3]], t[l[4]], t[l[5]]]
     }
 
-    fn jacobian_ratios(&self, t: usize) -> f64 {
+    /// Smallest ratio of the curved to the straight Jacobian determinant of element `t` over the
+    /// quadrature points and vertices (1 for a straight element).
+    pub fn jacobian_ratios(&self, t: usize) -> f64 {
         if !self.curved[t] {
             return 1.0;
         }
         let x = self.tet_points(t);
         let straight = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
-        let rule = tet_gm(2);
+        // The rule is built once: this is called for every element by the quality passes.
+        static RULE: std::sync::OnceLock<crate::quadrature::Rule<3>> = std::sync::OnceLock::new();
+        let rule = RULE.get_or_init(|| tet_gm(2));
         let mut min = f64::INFINITY;
         let mut check = |xi: [f64; 3]| {
             let (_, d) = p2::jacobian(&x, xi);
@@ -372,13 +400,11 @@ impl TetMesh {
     }
 
     fn worst_jacobian(&self) -> (usize, f64) {
-        (0..self.tets.len()).map(|t| (t, self.jacobian_ratios(t))).fold((0, f64::INFINITY), |a, b| {
-            if b.1 < a.1 {
-                b
-            } else {
-                a
-            }
-        })
+        use rayon::prelude::*;
+        (0..self.tets.len())
+            .into_par_iter()
+            .map(|t| (t, self.jacobian_ratios(t)))
+            .reduce(|| (0, f64::INFINITY), |a, b| if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a })
     }
 
     /// Quality figures: dihedral angles of the straight elements and the curved Jacobians.
@@ -394,7 +420,15 @@ impl TetMesh {
                 max_d = max_d.max(a);
                 hist[((a / 10.0) as usize).min(17)] += 1;
             }
-            min_j = min_j.min(self.jacobian_ratios(t));
+        }
+        {
+            use rayon::prelude::*;
+            min_j = min_j.min(
+                (0..self.tets.len())
+                    .into_par_iter()
+                    .map(|t| self.jacobian_ratios(t))
+                    .reduce(|| f64::INFINITY, f64::min),
+            );
         }
         MeshQuality {
             tets: self.tets.len(),

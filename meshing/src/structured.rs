@@ -34,13 +34,22 @@ pub fn split_prism(v: [u32; 6]) -> [[u32; 4]; 3] {
 /// axis: per cube the six simplices `(v, v + e_p1, v + e_p1 + e_p2, v + e_p1 + e_p2 + e_p3)`
 /// over the permutations `p`, vertices in that path order (which newest-vertex bisection uses).
 pub fn kuhn_box(lo: [f64; 3], hi: [f64; 3], n: [usize; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
+    let axis =
+        |d: usize| -> Vec<f64> { (0..=n[d]).map(|m| lo[d] + (hi[d] - lo[d]) * m as f64 / n[d] as f64).collect() };
+    kuhn_grid([&axis(0), &axis(1), &axis(2)])
+}
+
+/// The Kuhn triangulation of the tensor-product grid with the given (increasing) coordinates per
+/// axis: six tetrahedra per cell, the same combinatorics as [`kuhn_box`] (so newest-vertex
+/// bisection keeps it conforming), with grid planes wherever the caller needs a flat boundary.
+pub fn kuhn_grid(axes: [&[f64]; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
+    let n = [axes[0].len() - 1, axes[1].len() - 1, axes[2].len() - 1];
     let id = |i: usize, j: usize, k: usize| (i + (n[0] + 1) * (j + (n[1] + 1) * k)) as u32;
     let mut pts = Vec::new();
-    for k in 0..=n[2] {
-        for j in 0..=n[1] {
-            for i in 0..=n[0] {
-                let f = |d: usize, m: usize| lo[d] + (hi[d] - lo[d]) * m as f64 / n[d] as f64;
-                pts.push([f(0, i), f(1, j), f(2, k)]);
+    for &z in axes[2] {
+        for &y in axes[1] {
+            for &x in axes[0] {
+                pts.push([x, y, z]);
             }
         }
     }

@@ -1,0 +1,264 @@
+//! Local quality improvement of a P2 mesh by moving interior vertices.
+//!
+//! Carving leaves a few poor elements next to the surface: flat tetrahedra, and thin ones whose
+//! curved face (the mid-edge nodes projected onto the surface) bulges through the opposite
+//! vertex. Each element gets the score
+//!
+//! ```text
+//! q(T) = min(theta_min, 180 - theta_max, 50 J_min)      (degrees; -inf if inverted)
+//! ```
+//!
+//! with `theta` its dihedral angles and `J_min` the smallest ratio of the curved to the straight
+//! Jacobian determinant. Every interior vertex (not on a boundary face) of an element scoring
+//! below the target is moved, by a deterministic pattern search starting with the centroid of its
+//! neighbours, to the position maximising the smallest score of its star; the mid-edge nodes of
+//! its (interior) edges follow as midpoints. Boundary vertices never move, so the geometry is
+//! untouched.
+
+use rayon::prelude::*;
+
+use crate::mesh::{dihedral_angles, tet_volume, TetMesh};
+use crate::p2::TET_EDGES;
+
+/// What the improvement did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SmoothStats {
+    /// Vertex moves accepted.
+    pub moves: usize,
+    /// Elements below the target before and after.
+    pub bad_before: usize,
+    /// Elements below the target after.
+    pub bad_after: usize,
+}
+
+/// The score `q(T)` of element `t`.
+pub fn score(m: &TetMesh, t: usize) -> f64 {
+    let x = m.tet_points(t);
+    let v = [x[0], x[1], x[2], x[3]];
+    if tet_volume(v) <= 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    let a = dihedral_angles(v);
+    let (lo, hi) = a.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
+    let mut q = lo.min(180.0 - hi);
+    if m.curved[t] {
+        q = q.min(50.0 * m.jacobian_ratios(t));
+    }
+    q
+}
+
+/// Move interior vertices of elements scoring below `target` (degrees), `passes` times.
+pub fn improve(m: &mut TetMesh, target: f64, passes: usize) -> SmoothStats {
+    let nv = m.n_vertices;
+    let mut boundary = vec![false; nv];
+    for f in &m.faces {
+        for &v in &m.face_global_nodes(f)[..3] {
+            boundary[v as usize] = true;
+        }
+    }
+    let mut star: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    for (i, t) in m.tets.iter().enumerate() {
+        for &v in &t[..4] {
+            star[v as usize].push(i as u32);
+        }
+    }
+    let count_bad = |m: &TetMesh| (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t) < target).count();
+    let mut stats = SmoothStats { bad_before: count_bad(m), ..Default::default() };
+    for _ in 0..passes {
+        let bad: Vec<usize> = (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t) < target).collect();
+        if bad.is_empty() {
+            break;
+        }
+        let mut verts: Vec<u32> = bad.iter().flat_map(|&t| m.tets[t][..4].to_vec()).collect();
+        verts.sort_unstable();
+        verts.dedup();
+        for v in verts.into_iter().filter(|&v| !boundary[v as usize]) {
+            if relocate(m, v, &star[v as usize]) {
+                stats.moves += 1;
+            }
+        }
+    }
+    stats.bad_after = count_bad(m);
+    stats
+}
+
+fn star_score(m: &TetMesh, star: &[u32]) -> f64 {
+    star.iter().map(|&t| score(m, t as usize)).fold(f64::INFINITY, f64::min)
+}
+
+/// Put vertex `v` at `p`, with the mid-nodes of its edges at the midpoints.
+fn place(m: &mut TetMesh, v: u32, p: [f64; 3], star: &[u32]) {
+    m.points[v as usize] = p;
+    for &t in star {
+        let t = m.tets[t as usize];
+        for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+            if t[a] == v || t[b] == v {
+                let (pa, pb) = (m.points[t[a] as usize], m.points[t[b] as usize]);
+                m.points[t[4 + k] as usize] = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+            }
+        }
+    }
+}
+
+/// Pattern search for a better position of `v`; returns whether it moved.
+fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
+    let start = m.points[v as usize];
+    let mut best = (star_score(m, star), start);
+    let mut neighbours: Vec<u32> = star.iter().flat_map(|&t| m.tets[t as usize][..4].to_vec()).collect();
+    neighbours.sort_unstable();
+    neighbours.dedup();
+    neighbours.retain(|&w| w != v);
+    let centroid = {
+        let mut c = [0.0; 3];
+        for &w in &neighbours {
+            for (ci, pi) in c.iter_mut().zip(m.points[w as usize]) {
+                *ci += pi / neighbours.len() as f64;
+            }
+        }
+        c
+    };
+    let mean = neighbours
+        .iter()
+        .map(|&w| {
+            let q = m.points[w as usize];
+            ((q[0] - start[0]).powi(2) + (q[1] - start[1]).powi(2) + (q[2] - start[2]).powi(2)).sqrt()
+        })
+        .sum::<f64>()
+        / neighbours.len() as f64;
+    let try_at = |m: &mut TetMesh, p: [f64; 3], best: &mut (f64, [f64; 3])| {
+        place(m, v, p, star);
+        let s = star_score(m, star);
+        if s > best.0 {
+            *best = (s, p);
+            true
+        } else {
+            false
+        }
+    };
+    for f in [1.0, 0.5, 0.25] {
+        let p = [0, 1, 2].map(|i| start[i] + f * (centroid[i] - start[i]));
+        try_at(m, p, &mut best);
+    }
+    let mut step = 0.25 * mean;
+    for _ in 0..12 {
+        let here = best.1;
+        let mut improved = false;
+        for d in 0..3 {
+            for sgn in [1.0, -1.0] {
+                let mut p = here;
+                p[d] += sgn * step;
+                improved |= try_at(m, p, &mut best);
+            }
+        }
+        if improved {
+            step *= 1.2;
+        } else {
+            step *= 0.5;
+        }
+        if step < 1e-4 * mean {
+            break;
+        }
+    }
+    place(m, v, best.1, star);
+    best.1 != start
+}
+
+/// Spread the boundary curvature into the interior: the displacement of every node from its
+/// straight position (non-zero only at projected boundary mid-nodes) is relaxed by `iterations`
+/// Jacobi sweeps of neighbour averaging on the interior nodes of curved elements and their
+/// neighbours `layers` deep, with the boundary nodes held. A thin element under a strongly curved
+/// face then bends with it instead of inverting (the linear-elastic analogy of high-order
+/// meshing, in its simplest form). Returns the number of nodes moved.
+pub fn spread_curvature(m: &mut TetMesh, layers: usize, iterations: usize) -> usize {
+    let n = m.points.len();
+    let mut on_boundary = vec![false; n];
+    for f in &m.faces {
+        for v in m.face_global_nodes(f) {
+            on_boundary[v as usize] = true;
+        }
+    }
+    // Straight positions: vertices as they are, mid-nodes at their edge midpoints.
+    let mut straight = m.points.clone();
+    for t in &m.tets {
+        for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+            let (pa, pb) = (m.points[t[a] as usize], m.points[t[b] as usize]);
+            straight[t[4 + k] as usize] = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+        }
+    }
+    let disp: Vec<[f64; 3]> = (0..n).map(|i| [0, 1, 2].map(|d| m.points[i][d] - straight[i][d])).collect();
+    // The region: curved elements grown by `layers` rings of node neighbours.
+    let mut in_region: Vec<bool> = vec![false; m.tets.len()];
+    let mut node_in = vec![false; n];
+    for (t, &c) in m.curved.iter().enumerate() {
+        if c {
+            in_region[t] = true;
+            for &v in &m.tets[t] {
+                node_in[v as usize] = true;
+            }
+        }
+    }
+    for _ in 0..layers {
+        for (t, tet) in m.tets.iter().enumerate() {
+            if !in_region[t] && tet.iter().any(|&v| node_in[v as usize]) {
+                in_region[t] = true;
+            }
+        }
+        for (t, tet) in m.tets.iter().enumerate() {
+            if in_region[t] {
+                for &v in tet {
+                    node_in[v as usize] = true;
+                }
+            }
+        }
+    }
+    // Neighbour lists of the free nodes in the region (nodes sharing an element).
+    let free: Vec<usize> = (0..n).filter(|&i| node_in[i] && !on_boundary[i]).collect();
+    let mut index = vec![usize::MAX; n];
+    for (k, &i) in free.iter().enumerate() {
+        index[i] = k;
+    }
+    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); free.len()];
+    for (t, tet) in m.tets.iter().enumerate() {
+        if !in_region[t] {
+            continue;
+        }
+        for &v in tet {
+            let k = index[v as usize];
+            if k != usize::MAX {
+                nbrs[k].extend(tet.iter().filter(|&&w| w != v));
+            }
+        }
+    }
+    for l in &mut nbrs {
+        l.sort_unstable();
+        l.dedup();
+    }
+    let mut d = disp;
+    for _ in 0..iterations {
+        let next: Vec<[f64; 3]> = free
+            .iter()
+            .enumerate()
+            .map(|(k, _)| {
+                let mut s = [0.0; 3];
+                for &w in &nbrs[k] {
+                    for i in 0..3 {
+                        s[i] += d[w as usize][i];
+                    }
+                }
+                s.map(|x| x / nbrs[k].len() as f64)
+            })
+            .collect();
+        for (k, &i) in free.iter().enumerate() {
+            d[i] = next[k];
+        }
+    }
+    let mut moved = 0;
+    for &i in &free {
+        if d[i] != [0.0; 3] {
+            moved += 1;
+        }
+        m.points[i] = [0, 1, 2].map(|c| straight[i][c] + d[i][c]);
+    }
+    m.update_curved();
+    moved
+}

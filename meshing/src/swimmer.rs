@@ -1,0 +1,376 @@
+//! The swimmer-in-channel mesh: a graded newest-vertex bisection background carved to the exact
+//! geometry, with curved P2 boundary elements — what every CFD number of helisim sits on.
+//!
+//! Pipeline (docs/meshing.md):
+//!
+//! 1. **Background.** The Kuhn triangulation of a grid of near-cubes (about `far` across) over
+//!    the channel's bounding box, with grid planes at the inlet, the outlet, the body's rear face
+//!    `x = 0` and the straight tail's tip `x = -L`, so these flat faces and their rims are
+//!    resolved exactly. Bisection refines until the longest edge of every tetrahedron is at most
+//!    `h(x) = min(h_tail + g d_tail, h_body + g d_body, h_wall + g d_wall, h_far)` at its
+//!    centroid (`d_*` distances to the surfaces, `g` the grading).
+//! 2. **Carving** ([`crate::carving`]) with the domain's signed distance: vertices near the
+//!    surface snap onto it, remaining crossing edges are cut, the cut tetrahedra split.
+//! 3. **Markers and curved P2.** Each boundary face gets the marker of the nearest surface at its
+//!    centroid; each boundary edge's mid-node is projected onto the surface (or the crease) that
+//!    both of its end vertices lie on.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::bisection::graded_grid;
+use crate::carving::{carve, CarveStats, FeaturePlane};
+use crate::geometry::{SwimmerDomain, TailShape};
+use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
+use crate::smoothing::{improve, SmoothStats};
+
+/// Element sizes (longest edge) and grading of the swimmer mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshSizes {
+    /// At the tail surface.
+    pub tail: f64,
+    /// At the body surface.
+    pub body: f64,
+    /// At the channel wall.
+    pub wall: f64,
+    /// Largest size (far from the swimmer); also sets the background grid (cells `far / sqrt 3`).
+    pub far: f64,
+    /// Growth of the size with the distance from a surface.
+    pub grading: f64,
+}
+
+/// Named size sets; `coarse` and `fine` are `standard` scaled by 1.5 and 1/1.5 (all sizes but the
+/// far-field cap), so that three presets form a refinement sequence with a fixed ratio.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preset {
+    /// Standard / 1.5 resolution.
+    Coarse,
+    /// The default.
+    Standard,
+    /// 1.5 x the standard resolution.
+    Fine,
+}
+
+/// Ratio between consecutive presets.
+pub const PRESET_RATIO: f64 = 1.5;
+
+impl MeshSizes {
+    /// Sizes of a preset.
+    pub fn preset(p: Preset) -> Self {
+        let standard = MeshSizes { tail: 0.065, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8 };
+        let scale = match p {
+            Preset::Coarse => PRESET_RATIO,
+            Preset::Standard => 1.0,
+            Preset::Fine => 1.0 / PRESET_RATIO,
+        };
+        MeshSizes {
+            tail: standard.tail * scale,
+            body: standard.body * scale,
+            wall: (standard.wall * scale).min(standard.far),
+            far: standard.far,
+            grading: standard.grading,
+        }
+    }
+
+    fn check(&self) -> Result<(), MeshError> {
+        let ok = [self.tail, self.body, self.wall, self.far, self.grading].iter().all(|&v| v.is_finite() && v > 0.0);
+        if ok && self.tail <= self.far && self.body <= self.far && self.wall <= self.far {
+            Ok(())
+        } else {
+            Err(MeshError::Parameter(format!(
+                "mesh sizes must be positive with tail, body, wall <= far (got {self:?})"
+            )))
+        }
+    }
+}
+
+/// What the mesher measured: the numbers `helisim mesh` prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshReport {
+    /// Element quality (counts, dihedral range and histogram, curved Jacobian).
+    pub quality: MeshQuality,
+    /// Taylor-Hood P2-P1 degrees of freedom: 3 velocity components per node, pressure per vertex.
+    pub taylor_hood_dofs: usize,
+    /// Mesh volume (curved) and the exact fluid volume.
+    pub volume: (f64, f64),
+    /// Tail area (curved) and exact.
+    pub tail_area: (f64, f64),
+    /// Body area (curved) and exact.
+    pub body_area: (f64, f64),
+    /// Mean boundary edge length on the tail, and the edges around the filament it implies.
+    pub tail_edges_around: f64,
+    /// Boundary edges whose end vertices share no surface (their mid-node stays straight).
+    pub straight_boundary_edges: usize,
+    /// Mid-nodes put back on their chords because their element would have inverted.
+    pub straightened_edges: usize,
+    /// Carving counts.
+    pub carve: CarveStats,
+    /// Vertex relocations of the quality pass.
+    pub smoothing: SmoothStats,
+    /// Wall time, seconds.
+    pub seconds: f64,
+}
+
+impl MeshReport {
+    /// Relative errors of volume, tail area, body area.
+    pub fn errors(&self) -> [f64; 3] {
+        [self.volume, self.tail_area, self.body_area].map(|(m, e)| (m - e) / e)
+    }
+}
+
+const TOL: f64 = 1e-8;
+
+/// Surfaces of the domain, for membership and projection of boundary nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Surface {
+    Wall,
+    Inlet,
+    Outlet,
+    RearFace,
+    BodyCylinder,
+    Nose,
+    FrontFace,
+    Tail,
+    StraightTip,
+}
+
+struct Surfaces<'a> {
+    d: &'a SwimmerDomain,
+    x_in: f64,
+    x_out: f64,
+}
+
+impl Surfaces<'_> {
+    fn all(&self) -> [Surface; 9] {
+        use Surface::*;
+        [Wall, Inlet, Outlet, RearFace, BodyCylinder, Nose, FrontFace, Tail, StraightTip]
+    }
+
+    /// Distance of `p` from surface `s` (infinite where the surface does not exist or `p` is
+    /// beyond its extent).
+    fn distance(&self, s: Surface, p: [f64; 3]) -> f64 {
+        let d = self.d;
+        let a = d.body_radius;
+        let c = d.cylinder_length;
+        let r = p[1].hypot(p[2]);
+        let inf = f64::INFINITY;
+        match s {
+            Surface::Wall => (p[1].hypot(p[2] - d.offset) - d.channel_radius).abs(),
+            Surface::Inlet => (p[0] - self.x_in).abs(),
+            Surface::Outlet => (p[0] - self.x_out).abs(),
+            Surface::RearFace if r <= a + TOL => p[0].abs(),
+            Surface::BodyCylinder if p[0] >= -TOL && p[0] <= c + TOL => (r - a).abs(),
+            Surface::Nose if d.hemisphere && p[0] >= c - TOL => ((p[0] - c).hypot(r) - a).abs(),
+            Surface::FrontFace if !d.hemisphere && r <= a + TOL => (p[0] - c).abs(),
+            Surface::Tail => match d.tail {
+                TailShape::Helical => d.tail_distance(p).abs(),
+                TailShape::Straight if p[0] >= -d.helix.length() - TOL => (r - d.filament_radius).abs(),
+                TailShape::Straight => inf,
+            },
+            Surface::StraightTip if d.tail == TailShape::Straight && r <= d.filament_radius + TOL => {
+                (p[0] + d.helix.length()).abs()
+            }
+            _ => inf,
+        }
+    }
+
+    fn marker(s: Surface) -> Marker {
+        match s {
+            Surface::Wall => markers::WALL,
+            Surface::Inlet => markers::INLET,
+            Surface::Outlet => markers::OUTLET,
+            Surface::RearFace | Surface::BodyCylinder | Surface::Nose | Surface::FrontFace => markers::BODY,
+            Surface::Tail | Surface::StraightTip => markers::TAIL,
+        }
+    }
+
+    fn project(&self, s: Surface, p: [f64; 3]) -> [f64; 3] {
+        let d = self.d;
+        let radial = |p: [f64; 3], centre: [f64; 3], axis: Option<usize>, radius: f64| {
+            let mut v = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+            if let Some(k) = axis {
+                v[k] = 0.0;
+            }
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if n == 0.0 {
+                return p;
+            }
+            let mut q = [centre[0] + radius * v[0] / n, centre[1] + radius * v[1] / n, centre[2] + radius * v[2] / n];
+            if let Some(k) = axis {
+                q[k] = p[k];
+            }
+            q
+        };
+        match s {
+            Surface::Wall => radial(p, [0.0, 0.0, d.offset], Some(0), d.channel_radius),
+            Surface::Inlet => [self.x_in, p[1], p[2]],
+            Surface::Outlet => [self.x_out, p[1], p[2]],
+            Surface::RearFace => [0.0, p[1], p[2]],
+            Surface::BodyCylinder => radial(p, [0.0; 3], Some(0), d.body_radius),
+            Surface::Nose => radial(p, [d.cylinder_length, 0.0, 0.0], None, d.body_radius),
+            Surface::FrontFace => [d.cylinder_length, p[1], p[2]],
+            Surface::Tail => match d.tail {
+                TailShape::Helical => {
+                    let (s, _) = d.closest_on_centre_line(p);
+                    let c = d.helix.point(s);
+                    radial(p, [c[0], c[1], c[2]], None, d.filament_radius)
+                }
+                TailShape::Straight => radial(p, [0.0; 3], Some(0), d.filament_radius),
+            },
+            Surface::StraightTip => [-d.helix.length(), p[1], p[2]],
+        }
+    }
+
+    fn on(&self, p: [f64; 3]) -> Vec<Surface> {
+        self.all().into_iter().filter(|&s| self.distance(s, p) < TOL).collect()
+    }
+}
+
+/// Mesh the fluid domain of `d` with the given sizes.
+pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, MeshReport), MeshError> {
+    sizes.check()?;
+    let t0 = Instant::now();
+    let mid = d.mid_x();
+    let (x_in, x_out) = (mid - 0.5 * d.channel_length, mid + 0.5 * d.channel_length);
+    let cell = sizes.far / 3f64.sqrt();
+    let tip = -d.helix.length();
+    let mut breaks = vec![x_in, tip, 0.0, x_out];
+    breaks.retain(|&x| x >= x_in && x <= x_out);
+    breaks.dedup();
+    let mut xs = vec![x_in];
+    for w in breaks.windows(2) {
+        let n = ((w[1] - w[0]) / cell).round().max(1.0) as usize;
+        xs.extend((1..=n).map(|k| if k == n { w[1] } else { w[0] + (w[1] - w[0]) * k as f64 / n as f64 }));
+    }
+    let rc = d.channel_radius;
+    let n_yz = ((2.0 * rc) / cell).round().max(2.0) as usize;
+    let ys: Vec<f64> = (0..=n_yz).map(|k| -rc + 2.0 * rc * k as f64 / n_yz as f64).collect();
+    let zs: Vec<f64> = ys.iter().map(|y| y + d.offset).collect();
+    let size = |p: [f64; 3]| {
+        let g = sizes.grading;
+        let dt = d.tail_distance(p).max(0.0);
+        let db = d.body_distance(p).abs();
+        let dw = (d.channel_radius - p[1].hypot(p[2] - d.offset)).abs();
+        // The rear rim is a crease that the carving chamfers by the local size: keep it fine.
+        let d_rim = p[0].hypot(p[1].hypot(p[2]) - d.body_radius);
+        (sizes.tail + g * dt)
+            .min(sizes.body + g * db)
+            .min(sizes.wall + g * dw)
+            .min(0.5 * sizes.body + g * d_rim)
+            .min(sizes.far)
+    };
+    let background = graded_grid([&xs, &ys, &zs], size, 40);
+    let debug = std::env::var("HELISIM_MESH_DEBUG").is_ok();
+    if debug {
+        eprintln!("background {} tets {:.2} s", background.tets.len(), t0.elapsed().as_secs_f64());
+    }
+    let planes: Vec<FeaturePlane> = [x_in, x_out, 0.0]
+        .into_iter()
+        .chain((d.tail == TailShape::Straight).then_some(tip))
+        .map(|value| FeaturePlane { axis: 0, value })
+        .collect();
+    // The grid ends at the inlet and outlet, so the carving sees an infinite channel: the ends
+    // stay grid planes and the wall's rims are cut exactly.
+    let phi = |p: [f64; 3]| {
+        (p[1].hypot(p[2] - d.offset) - d.channel_radius).max(-d.body_distance(p)).max(-d.tail_distance(p))
+    };
+    let (carved, carve_stats) = carve(&background, phi, &planes, 0.3);
+    let surf = Surfaces { d, x_in, x_out };
+    let mark = |f: [[f64; 3]; 3]| {
+        let c = [0, 1, 2].map(|k| (f[0][k] + f[1][k] + f[2][k]) / 3.0);
+        let s = surf.all().into_iter().min_by(|&a, &b| surf.distance(a, c).total_cmp(&surf.distance(b, c))).unwrap();
+        Surfaces::marker(s)
+    };
+    let straight = std::sync::atomic::AtomicUsize::new(0);
+    let project = |_: Marker, mid: [f64; 3], ends: [[f64; 3]; 2]| {
+        let (a, b) = (surf.on(ends[0]), surf.on(ends[1]));
+        let common: Vec<Surface> = a.into_iter().filter(|s| b.contains(s)).collect();
+        let mut p = mid;
+        match common.len() {
+            0 => {
+                straight.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            }
+            1 => p = surf.project(common[0], p),
+            _ => {
+                // A crease: alternate projections (orthogonal surfaces converge at once).
+                for _ in 0..20 {
+                    for &s in &common {
+                        p = surf.project(s, p);
+                    }
+                }
+            }
+        }
+        p
+    };
+    let mut mesh = TetMesh::from_linear_unchecked(carved.points, carved.tets, mark, project)?;
+    if debug {
+        eprintln!("P2 {:.2} s", t0.elapsed().as_secs_f64());
+    }
+    crate::smoothing::spread_curvature(&mut mesh, 2, 10);
+    let smoothing = improve(&mut mesh, 12.0, 3);
+    // Last resort where a face is too curved for its element: straighten that element's
+    // boundary mid-nodes (counted in the report; the face is then a chord, not the surface).
+    let mut straightened = 0;
+    for _ in 0..5 {
+        let bad: Vec<usize> =
+            (0..mesh.tets.len()).into_par_iter().filter(|&t| mesh.jacobian_ratios(t) < 0.05).collect();
+        if bad.is_empty() {
+            break;
+        }
+        for t in bad {
+            let tet = mesh.tets[t];
+            for (k, &(a, b)) in crate::p2::TET_EDGES.iter().enumerate() {
+                let (pa, pb) = (mesh.points[tet[a] as usize], mesh.points[tet[b] as usize]);
+                let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+                if mesh.points[tet[4 + k] as usize] != mid {
+                    mesh.points[tet[4 + k] as usize] = mid;
+                    straightened += 1;
+                }
+            }
+        }
+        mesh.update_curved();
+    }
+    if debug {
+        eprintln!("smoothed {:.2} s", t0.elapsed().as_secs_f64());
+    }
+    mesh.check_jacobians()?;
+
+    let quality = mesh.quality();
+    // Every mid-node is visited once per marker of its faces: count edges, not visits.
+    let straight_edges = straight.into_inner();
+    let tail_edges = tail_edge_lengths(&mesh);
+    let report = MeshReport {
+        taylor_hood_dofs: 3 * quality.nodes + quality.vertices,
+        quality,
+        volume: (mesh.volume(), d.fluid_volume()),
+        tail_area: (mesh.area(markers::TAIL), d.tail_area()),
+        body_area: (mesh.area(markers::BODY), d.body_area()),
+        tail_edges_around: 2.0 * std::f64::consts::PI * d.filament_radius / tail_edges,
+        straight_boundary_edges: straight_edges,
+        straightened_edges: straightened,
+        carve: carve_stats,
+        smoothing,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    Ok((mesh, report))
+}
+
+/// Mean length of the (straight) boundary edges on the tail.
+fn tail_edge_lengths(m: &TetMesh) -> f64 {
+    let mut edges = std::collections::BTreeSet::new();
+    for f in m.faces.iter().filter(|f| f.marker == markers::TAIL) {
+        let v = m.face_global_nodes(f);
+        for (a, b) in [(v[0], v[1]), (v[1], v[2]), (v[0], v[2])] {
+            edges.insert((a.min(b), a.max(b)));
+        }
+    }
+    let total: f64 = edges
+        .iter()
+        .map(|&(a, b)| {
+            let (p, q) = (m.points[a as usize], m.points[b as usize]);
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .sum();
+    total / edges.len().max(1) as f64
+}

@@ -1,0 +1,198 @@
+//! Free swimming by quasi-steady Stokes mobility (DESIGN.md section 5.1): three unit problems on
+//! one mesh and one factorisation, combined so that the swimmer is force- and torque-free along
+//! and about its axis.
+//!
+//! In non-dimensional units (`mu* = 1`, which does not change `U*`, `Omega*`, `Q*`: Stokes flow
+//! is linear in the viscosity), with the swimmer translating at `U`, the body turning at `W_b`
+//! and the tail at the lab-frame rate `w_t = -chi 2 pi` (`chi = +1` for a left-handed helix: the
+//! sense that drives it nose-first), the x-force and x-torque of the fluid on body + tail are
+//!
+//! ```text
+//! F = U F_a + W_b F_b + w_t F_c = 0,     T = U T_a + W_b T_b + w_t T_c = 0,
+//! ```
+//!
+//! with `(F, T)_a` from the whole swimmer translating at `e_x`, `(F, T)_b` from the body turning
+//! at unit rate and `(F, T)_c` from the tail turning at unit rate (the variational reactions).
+//! The flow rate is the flux through the outlet of the superposed solution; `Omega*` is reported
+//! as `-W_b sign(w_t)` (positive against the tail), as the RFT model does.
+
+use std::f64::consts::PI;
+use std::time::Instant;
+
+use meshing::geometry::{SwimmerDomain, TailShape};
+use meshing::mesh::markers;
+use meshing::swimmer::{MeshSizes, Preset};
+use meshing::{Envelope, TetMesh};
+
+use crate::case::{Case, MeshPreset, Nose, TailForm};
+use crate::fem::solver::SolverError;
+use crate::fem::stokes::{Loads, Stokes, StokesSolution};
+
+/// The meshed geometry of a case: the true helical tube gets the smooth Gaussian root ramp with
+/// the case's `tail.envelope_width` (default `s0 = 0.3`, DESIGN.md section 3), whatever envelope
+/// the RFT uses; the straight form is the thesis' reference cylinder.
+pub fn domain(case: &Case) -> SwimmerDomain {
+    let t = &case.tail;
+    let helix = t.helix();
+    let helix = meshing::Helix::new(
+        t.amplitude,
+        t.wavelength,
+        t.length,
+        Envelope::Gaussian { width: t.envelope_width() },
+        helix.handedness(),
+        helix.phase(),
+    )
+    .expect("validated by Case::validate");
+    SwimmerDomain {
+        channel_radius: case.channel.radius,
+        channel_length: case.channel.length,
+        offset: case.placement.offset,
+        body_radius: case.body.radius,
+        cylinder_length: case.body.cylinder_length,
+        hemisphere: case.body.nose == Nose::Hemisphere,
+        helix,
+        filament_radius: t.filament_radius,
+        tail: match case.mesh.tail_form {
+            TailForm::Helix => TailShape::Helical,
+            TailForm::Straight => TailShape::Straight,
+        },
+    }
+}
+
+/// The mesh sizes of the case's preset.
+pub fn mesh_sizes(case: &Case) -> MeshSizes {
+    MeshSizes::preset(match case.mesh.preset {
+        MeshPreset::Coarse => Preset::Coarse,
+        MeshPreset::Standard => Preset::Standard,
+        MeshPreset::Fine => Preset::Fine,
+    })
+}
+
+/// Force along and torque about x of one unit problem, on the body and on the tail.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct AxialLoad {
+    /// Force on the body.
+    pub body_force: f64,
+    /// Torque on the body.
+    pub body_torque: f64,
+    /// Force on the tail.
+    pub tail_force: f64,
+    /// Torque on the tail.
+    pub tail_torque: f64,
+}
+
+impl AxialLoad {
+    fn force(&self) -> f64 {
+        self.body_force + self.tail_force
+    }
+    fn torque(&self) -> f64 {
+        self.body_torque + self.tail_torque
+    }
+    fn scaled(&self, s: f64) -> AxialLoad {
+        AxialLoad {
+            body_force: s * self.body_force,
+            body_torque: s * self.body_torque,
+            tail_force: s * self.tail_force,
+            tail_torque: s * self.tail_torque,
+        }
+    }
+    fn add(&self, o: &AxialLoad) -> AxialLoad {
+        AxialLoad {
+            body_force: self.body_force + o.body_force,
+            body_torque: self.body_torque + o.body_torque,
+            tail_force: self.tail_force + o.tail_force,
+            tail_torque: self.tail_torque + o.tail_torque,
+        }
+    }
+}
+
+/// The free-swimming state and what it took.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FreeSwimming {
+    /// Forward speed (non-dimensional, positive nose-first).
+    pub u_star: f64,
+    /// Body rate, rad per time unit, positive against the tail.
+    pub omega_star: f64,
+    /// Flow rate through the channel, positive towards the nose.
+    pub q_star: f64,
+    /// Tail rate in the lab frame used (rad per time unit).
+    pub tail_rate: f64,
+    /// Unit problems: translation, body rotation, tail rotation (mu* = 1).
+    pub unit_loads: [AxialLoad; 3],
+    /// Loads in the free-swimming state (body and tail separately; they cancel in sum).
+    pub loads: AxialLoad,
+    /// Motor torque (on the tail, equal and opposite on the body), non-dimensional.
+    pub motor_torque: f64,
+    /// Mechanical power `-(F.U + T.W)` delivered to the fluid by the tail rotation.
+    pub power: f64,
+    /// Same with the traction integral instead of the reaction (a discretisation indicator).
+    pub u_star_traction: f64,
+    /// Omega from the traction integral.
+    pub omega_star_traction: f64,
+    /// Taylor-Hood DOFs and free DOFs.
+    pub dofs: (usize, usize),
+    /// Factorisation and solve time, seconds.
+    pub seconds: (f64, f64),
+}
+
+/// Solve the free-swimming problem on `mesh` (markers WALL, INLET, OUTLET, BODY, TAIL; the tail
+/// rigid, turning about the x axis). `chi` is +1 for a left-handed helix.
+pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverError> {
+    let t0 = Instant::now();
+    let stokes = Stokes::new(mesh, 1.0, &[markers::WALL, markers::BODY, markers::TAIL], false)?;
+    let t_factor = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let spin = |w: f64, x: [f64; 3]| [0.0, -w * x[2], w * x[1]];
+    let translate = |m: u8, _x: [f64; 3]| if m == markers::WALL { [0.0; 3] } else { [1.0, 0.0, 0.0] };
+    let body_turn = |m: u8, x: [f64; 3]| if m == markers::BODY { spin(1.0, x) } else { [0.0; 3] };
+    let tail_turn = |m: u8, x: [f64; 3]| if m == markers::TAIL { spin(1.0, x) } else { [0.0; 3] };
+    let problems: [&(dyn Fn(u8, [f64; 3]) -> [f64; 3] + Sync); 3] = [&translate, &body_turn, &tail_turn];
+    let mut sols: Vec<StokesSolution> = Vec::new();
+    let mut reaction = Vec::new();
+    let mut traction = Vec::new();
+    for p in problems {
+        let sol = stokes.solve(&Loads { dirichlet: p, traction: &[], body_force: None })?;
+        let load = |f: &dyn Fn(u8) -> ([f64; 3], [f64; 3])| {
+            let (fb, tb) = f(markers::BODY);
+            let (ft, tt) = f(markers::TAIL);
+            AxialLoad { body_force: fb[0], body_torque: tb[0], tail_force: ft[0], tail_torque: tt[0] }
+        };
+        reaction.push(load(&|m| stokes.reaction(&sol, m, [0.0; 3])));
+        traction.push(load(&|m| stokes.traction_integral(&sol, m, [0.0; 3])));
+        sols.push(sol);
+    }
+    let tail_rate = -chi * 2.0 * PI;
+    let balance = |l: &[AxialLoad]| {
+        // [F_a F_b; T_a T_b] [U; W] = -w_t [F_c; T_c]
+        let (a, b, c, d) = (l[0].force(), l[1].force(), l[0].torque(), l[1].torque());
+        let (e, f) = (-tail_rate * l[2].force(), -tail_rate * l[2].torque());
+        let det = a * d - b * c;
+        ((e * d - b * f) / det, (a * f - c * e) / det)
+    };
+    let (u, w) = balance(&reaction);
+    let (ut, wt) = balance(&traction);
+    let coef = [u, w, tail_rate];
+    let values: Vec<f64> =
+        (0..sols[0].values.len()).map(|i| (0..3).map(|k| coef[k] * sols[k].values[i]).sum()).collect();
+    let combined = StokesSolution { values, residual: Vec::new(), stats: sols[0].stats };
+    let q = stokes.flux(&combined, markers::OUTLET);
+    let loads = reaction[0].scaled(u).add(&reaction[1].scaled(w)).add(&reaction[2].scaled(tail_rate));
+    // The tail's load is balanced by the motor: the motor torque on the tail is -T_tail.
+    let motor_torque = -loads.tail_torque;
+    let power = -(loads.body_force * u + loads.tail_force * u + loads.body_torque * w + loads.tail_torque * tail_rate);
+    let sign = tail_rate.signum();
+    Ok(FreeSwimming {
+        u_star: u,
+        omega_star: -w * sign,
+        q_star: q,
+        tail_rate,
+        unit_loads: [reaction[0], reaction[1], reaction[2]],
+        loads,
+        motor_torque,
+        power,
+        u_star_traction: ut,
+        omega_star_traction: -wt * sign,
+        dofs: (stokes.dofs().len(), stokes.free_dofs()),
+        seconds: (t_factor, t1.elapsed().as_secs_f64()),
+    })
+}

@@ -1,0 +1,58 @@
+//! Free swimming by mobility: symmetry checks on a coarse mesh (the thesis comparison is
+//! docs/validation.md).
+
+use helisim::swimming::{domain, free_swimming};
+use meshing::swimmer::{swimmer_mesh, MeshSizes, Preset};
+
+use crate::util::load;
+
+/// The coarse preset: these tests check symmetries, not converged values. (A coarser mesh has
+/// elements poor enough that the LDL^T refinement stalls at a residual of 1e-6.)
+fn sizes() -> MeshSizes {
+    MeshSizes::preset(Preset::Coarse)
+}
+
+#[test]
+fn centre_case_does_not_depend_on_the_tail_phase() {
+    let mut results = Vec::new();
+    for phase in [0.0, 90.0] {
+        let mut c = load("channel1-center", "B3");
+        c.tail.phase_deg = phase;
+        let (m, r) = swimmer_mesh(&domain(&c), &sizes()).unwrap();
+        let fs = free_swimming(&m, 1.0).unwrap();
+        println!(
+            "B3 phase {phase}: U* {:.5e} Omega* {:.5} Q* {:.4e} ({} tets, {} DOFs)",
+            fs.u_star, fs.omega_star, fs.q_star, r.quality.tets, fs.dofs.0
+        );
+        results.push(fs);
+    }
+    let (a, b) = (&results[0], &results[1]);
+    // On the axis the configuration is rotation invariant: only the mesh differs.
+    assert!(((a.u_star - b.u_star) / a.u_star).abs() < 0.03, "U* {} vs {}", a.u_star, b.u_star);
+    assert!(((a.omega_star - b.omega_star) / a.omega_star).abs() < 0.03, "Omega* {} vs {}", a.omega_star, b.omega_star);
+    // Nose-first swimming, body turning against the tail, and the reaction and traction
+    // forces close.
+    assert!(a.u_star > 0.0 && a.omega_star > 0.0);
+    assert!(((a.u_star_traction - a.u_star) / a.u_star).abs() < 0.1);
+}
+
+#[test]
+fn mirror_image_swims_the_same_way() {
+    // A right-handed tail turning the other way is the mirror image (z -> -z) of the left-handed
+    // one: same U, same Omega magnitude (positive against its tail).
+    let mut results = Vec::new();
+    for hand in [helisim::case::HandednessKind::Left, helisim::case::HandednessKind::Right] {
+        let mut c = load("channel1-center", "B3");
+        c.tail.handedness = hand;
+        let chi = c.tail.helix().handedness().chi();
+        let (m, _) = swimmer_mesh(&domain(&c), &sizes()).unwrap();
+        results.push(free_swimming(&m, chi).unwrap());
+    }
+    let (l, r) = (&results[0], &results[1]);
+    println!(
+        "left U* {:.6e} Omega* {:.6}, right U* {:.6e} Omega* {:.6}",
+        l.u_star, l.omega_star, r.u_star, r.omega_star
+    );
+    assert!(((l.u_star - r.u_star) / l.u_star).abs() < 0.03);
+    assert!(((l.omega_star - r.omega_star) / l.omega_star).abs() < 0.03);
+}

@@ -1,0 +1,123 @@
+//! The swimmer mesher on representative thesis robots: A1 (long wave), B3, D6 (six waves, the
+//! hardest), on the channel axis and 0.4 off it (coarse preset, to keep CI short; the full sweep
+//! is `cargo test --release swimmer_mesh_full_sweep -- --ignored --nocapture`).
+
+use helisim::case::{Case, MeshPreset};
+use helisim::swimming::{domain, mesh_sizes};
+use meshing::mesh::markers;
+use meshing::swimmer::{swimmer_mesh, MeshReport};
+
+use crate::util::load;
+
+fn mesh(case: &Case) -> (meshing::TetMesh, MeshReport) {
+    swimmer_mesh(&domain(case), &mesh_sizes(case)).unwrap_or_else(|e| panic!("{}: {e}", case.case.name))
+}
+
+fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) {
+    let q = &r.quality;
+    let [ev, et, eb] = r.errors();
+    println!(
+        "{label}: {} tets, {} TH DOFs, dihedral {:.2}..{:.2}, min Jacobian ratio {:.3}, errors volume {ev:+.2e} \
+         tail {et:+.2e} body {eb:+.2e}, {:.1} edges around, {:.1} s",
+        q.tets,
+        r.taylor_hood_dofs,
+        q.min_dihedral,
+        q.max_dihedral,
+        q.min_jacobian_ratio,
+        r.tail_edges_around,
+        r.seconds
+    );
+    m.check_topology().unwrap_or_else(|e| panic!("{label}: {e}"));
+    for marker in [markers::WALL, markers::INLET, markers::OUTLET, markers::BODY, markers::TAIL] {
+        assert!(m.faces.iter().any(|f| f.marker == marker), "{label}: no face with marker {marker}");
+    }
+    assert!(q.min_jacobian_ratio > 0.0, "{label}: curved element inverted ({})", q.min_jacobian_ratio);
+    // The issue's geometric targets: volume 0.3 %, tail area 0.5 %.
+    assert!(ev.abs() < 3e-3, "{label}: volume error {ev}");
+    assert!(et.abs() < 5e-3, "{label}: tail area error {et}");
+    // Not yet at the 0.3 % target: the carving chamfers the body's rear rim (about -0.4 %,
+    // docs/meshing.md). This bound guards against it getting worse.
+    assert!(eb.abs() < 6e-3, "{label}: body area error {eb}");
+    // Not yet at the 8-165 degree target (docs/meshing.md): A1 and B3 on the axis reach 3.9-173
+    // degrees and this guards that; off-centre meshes and the six-wave D6 still have slivers below
+    // 1 degree, which is only reported.
+    if !label.contains("off-center") && !label.starts_with("D6") {
+        assert!(
+            q.min_dihedral > 3.0 && q.max_dihedral < 175.0,
+            "{label}: dihedral {}..{}",
+            q.min_dihedral,
+            q.max_dihedral
+        );
+    }
+}
+
+fn representative() -> Vec<(String, Case)> {
+    let mut out = Vec::new();
+    for (set, robot) in [("channel1-center", "A1"), ("channel1-center", "B3"), ("channel1-experiment", "D6")] {
+        let mut c = load(set, robot);
+        c.mesh.preset = MeshPreset::Coarse;
+        out.push((format!("{robot} center"), c.clone()));
+        c.placement.offset = 0.4;
+        out.push((format!("{robot} off-center"), c));
+    }
+    out
+}
+
+#[test]
+fn swimmer_meshes_are_watertight_valid_and_accurate() {
+    for (label, case) in representative() {
+        let (m, r) = mesh(&case);
+        check(&label, &m, &r);
+    }
+}
+
+#[test]
+fn swimmer_mesh_is_deterministic() {
+    let mut c = load("channel1-center", "B3");
+    c.mesh.preset = MeshPreset::Coarse;
+    let (a, _) = mesh(&c);
+    let (b, _) = mesh(&c);
+    assert_eq!(a.tets, b.tets);
+    assert_eq!(a.points, b.points);
+    assert_eq!(a.faces, b.faces);
+}
+
+#[test]
+fn boundary_nodes_lie_on_their_surfaces() {
+    let mut c = load("channel1-center", "B3");
+    c.mesh.preset = MeshPreset::Coarse;
+    let d = domain(&c);
+    let (m, _) = mesh(&c);
+    let mut off = 0;
+    let mut total = 0;
+    for f in m.faces.iter().filter(|f| f.marker == markers::TAIL || f.marker == markers::WALL) {
+        for v in m.face_global_nodes(f) {
+            let p = m.points[v as usize];
+            let dist = if f.marker == markers::TAIL {
+                d.tail_distance(p)
+            } else {
+                p[1].hypot(p[2] - d.offset) - d.channel_radius
+            };
+            total += 1;
+            if dist.abs() > 1e-8 {
+                off += 1;
+            }
+        }
+    }
+    // Mid-nodes left on their chords (creases, elements kept valid) are the only exceptions.
+    println!("{off} of {total} tail/wall face nodes off their surface");
+    assert!((off as f64) < 0.01 * total as f64, "{off} of {total} nodes off the surface");
+}
+
+#[test]
+#[ignore = "every thesis robot at the standard preset, both tail forms: several minutes"]
+fn swimmer_mesh_full_sweep() {
+    let cases = helisim::case::load_cases(&[crate::util::repo().join("cases")]).unwrap();
+    for (_, mut c) in cases {
+        for form in [helisim::case::TailForm::Helix, helisim::case::TailForm::Straight] {
+            c.mesh.tail_form = form;
+            let (m, r) = mesh(&c);
+            check(&format!("{} {} {:?}", c.case.set.as_str(), c.case.name, form), &m, &r);
+        }
+    }
+}
