@@ -158,9 +158,87 @@ impl Ldlt {
             }
         }
         if stats.residual < 1e-9 {
+            return Ok((x, stats));
+        }
+        // Refinement stalls when the regularised factorisation is far from `a` (poorly shaped
+        // elements): GMRES preconditioned by it converges where the fixed-point iteration does not.
+        let rn = self.gmres(a, b, &mut x, 1e-11, 300);
+        stats = SolveStats { residual: rn, refinements: stats.refinements + 1 };
+        if rn < 1e-9 {
             Ok((x, stats))
         } else {
-            Err(SolverError::NotConverged(stats.residual))
+            Err(SolverError::NotConverged(rn))
+        }
+    }
+
+    /// Restarted GMRES(30) with right preconditioning by the factorisation, from `x`; returns the
+    /// final relative residual.
+    fn gmres(&self, a: &CscMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> f64 {
+        let n = b.len();
+        let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+        let bn = dot(b, b).sqrt();
+        let restart = 30;
+        let mut total = 0;
+        let mut r = vec![0.0; n];
+        loop {
+            a.mul(x, &mut r);
+            for (ri, bi) in r.iter_mut().zip(b) {
+                *ri = bi - *ri;
+            }
+            let beta = dot(&r, &r).sqrt();
+            if beta / bn < tol || total >= max_iter {
+                return beta / bn;
+            }
+            let mut v: Vec<Vec<f64>> = vec![r.iter().map(|ri| ri / beta).collect()];
+            let mut z: Vec<Vec<f64>> = Vec::new();
+            let mut h = vec![vec![0.0; restart]; restart + 1];
+            let (mut cs, mut sn) = (vec![0.0; restart], vec![0.0; restart]);
+            let mut g = vec![0.0; restart + 1];
+            g[0] = beta;
+            let mut k = 0;
+            while k < restart && total < max_iter {
+                let mut zk = v[k].clone();
+                self.apply_inverse(&mut zk);
+                let mut w = vec![0.0; n];
+                a.mul(&zk, &mut w);
+                z.push(zk);
+                for (i, vi) in v.iter().enumerate() {
+                    h[i][k] = dot(&w, vi);
+                    for (wj, vj) in w.iter_mut().zip(vi) {
+                        *wj -= h[i][k] * vj;
+                    }
+                }
+                h[k + 1][k] = dot(&w, &w).sqrt();
+                for i in 0..k {
+                    let t = cs[i] * h[i][k] + sn[i] * h[i + 1][k];
+                    h[i + 1][k] = -sn[i] * h[i][k] + cs[i] * h[i + 1][k];
+                    h[i][k] = t;
+                }
+                let d = h[k][k].hypot(h[k + 1][k]);
+                cs[k] = h[k][k] / d;
+                sn[k] = h[k + 1][k] / d;
+                h[k][k] = d;
+                g[k + 1] = -sn[k] * g[k];
+                g[k] *= cs[k];
+                let wn = h[k + 1][k];
+                k += 1;
+                total += 1;
+                if g[k].abs() / bn < tol || wn == 0.0 {
+                    break;
+                }
+                v.push(w.iter().map(|wi| wi / wn).collect());
+            }
+            // Back substitution and update x += Z y.
+            let mut y = vec![0.0; k];
+            for i in (0..k).rev() {
+                let s: f64 = (i + 1..k).map(|j| h[i][j] * y[j]).sum();
+                y[i] = (g[i] - s) / h[i][i];
+            }
+            for (j, yj) in y.iter().enumerate() {
+                for (xi, zi) in x.iter_mut().zip(&z[j]) {
+                    *xi += yj * zi;
+                }
+            }
         }
     }
 }
