@@ -21,6 +21,7 @@ fn main() {
         body_radius: 0.79,
         cylinder_length: 3.21,
         hemisphere: true,
+        rim_radius: 0.08,
         helix: Helix::new(num(0, 0.2), num(1, 1.6), 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0)
             .unwrap(),
         filament_radius: 0.05,

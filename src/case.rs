@@ -490,6 +490,13 @@ pub struct MeshSettings {
     /// Tail form.
     #[serde(default = "d_tail_form")]
     pub tail_form: TailForm,
+    /// Radius of the fillet rounding the body's rear rim (length units; 0 = sharp). The mesher
+    /// needs it: a sharp rim is chamfered by the local element size and leaves slivers.
+    #[serde(default = "d_rim_fillet")]
+    pub rim_fillet: f64,
+}
+fn d_rim_fillet() -> f64 {
+    0.08
 }
 fn d_preset() -> MeshPreset {
     MeshPreset::Standard
@@ -499,7 +506,7 @@ fn d_tail_form() -> TailForm {
 }
 impl Default for MeshSettings {
     fn default() -> Self {
-        Self { preset: d_preset(), tail_form: d_tail_form() }
+        Self { preset: d_preset(), tail_form: d_tail_form(), rim_fillet: d_rim_fillet() }
     }
 }
 
@@ -664,6 +671,14 @@ impl Case {
             return Err(CaseError::range("tail.phase_deg", self.tail.phase_deg, "a finite angle in degrees"));
         }
         non_negative("placement.offset", self.placement.offset)?;
+        let max_fillet = 0.5 * self.body.radius.min(self.body.cylinder_length);
+        if !(self.mesh.rim_fillet.is_finite() && self.mesh.rim_fillet >= 0.0 && self.mesh.rim_fillet <= max_fillet) {
+            return Err(CaseError::range(
+                "mesh.rim_fillet",
+                self.mesh.rim_fillet,
+                format!("0 to {max_fillet} (half the body radius or cylinder length)"),
+            ));
+        }
 
         // Geometry before any meshing: the body and the tail must fit in the channel.
         let r = self.channel.radius;

@@ -50,6 +50,7 @@ pub fn domain(case: &Case) -> SwimmerDomain {
         body_radius: case.body.radius,
         cylinder_length: case.body.cylinder_length,
         hemisphere: case.body.nose == Nose::Hemisphere,
+        rim_radius: case.mesh.rim_fillet,
         helix,
         filament_radius: t.filament_radius,
         tail: match case.mesh.tail_form {

@@ -43,6 +43,8 @@ pub struct SwimmerDomain {
     pub cylinder_length: f64,
     /// Hemispherical nose (otherwise flat).
     pub hemisphere: bool,
+    /// Radius of the fillet that rounds the body's rear rim (0: a sharp rim).
+    pub rim_radius: f64,
     /// Tail centre line.
     pub helix: Helix,
     /// Filament radius.
@@ -79,10 +81,17 @@ impl SwimmerDomain {
     pub fn body_distance(&self, p: [f64; 3]) -> f64 {
         let a = self.body_radius;
         let c = self.cylinder_length;
+        let rho = self.rim_radius;
         let r = p[1].hypot(p[2]);
         let qx = r - a;
         let qy = (-p[0]).max(p[0] - c);
-        let cyl = qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0);
+        // In the quadrant behind the fillet's centre line the nearest boundary point is on the
+        // fillet arc (centre (x, r) = (rho, a - rho) in the meridian plane).
+        let cyl = if rho > 0.0 && p[0] < rho && r > a - rho {
+            (p[0] - rho).hypot(r - (a - rho)) - rho
+        } else {
+            qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
+        };
         if self.hemisphere {
             let sph = norm([p[0] - c, p[1], p[2]]) - a;
             // The union of the cylinder and the front half-ball (the rear half lies inside the
@@ -199,7 +208,8 @@ impl SwimmerDomain {
     pub fn fluid_volume(&self) -> f64 {
         use std::f64::consts::PI;
         let a = self.body_radius;
-        let body = PI * a * a * self.cylinder_length + if self.hemisphere { 2.0 / 3.0 * PI * a.powi(3) } else { 0.0 };
+        let body = PI * a * a * self.cylinder_length + if self.hemisphere { 2.0 / 3.0 * PI * a.powi(3) } else { 0.0 }
+            - self.fillet_corrections().1;
         let r = self.filament_radius;
         let tail = PI * r * r * self.tail_arc_length()
             + if self.tail == TailShape::Helical { 2.0 / 3.0 * PI * r.powi(3) } else { 0.0 };
@@ -212,6 +222,23 @@ impl SwimmerDomain {
         let a = self.body_radius;
         let front = if self.hemisphere { 2.0 * PI * a * a } else { PI * a * a };
         2.0 * PI * a * self.cylinder_length + front + PI * a * a - PI * self.filament_radius.powi(2)
+            + self.fillet_corrections().0
+    }
+
+    /// The rim fillet's change of the body's area (added) and volume (removed). In the meridian
+    /// plane the fillet replaces the corner square `[0, rho] x [a - rho, a]` outside the quarter
+    /// disc of radius `rho` about `(rho, a - rho)`; by Pappus' theorems
+    ///
+    /// ```text
+    /// dA = 2 pi rho ((a - rho) pi/2 + rho) - pi (a^2 - (a - rho)^2) - 2 pi a rho,
+    /// dV = 2 pi (rho^2 (a - rho/2) - pi rho^2/4 (a - rho + 4 rho / (3 pi))).
+    /// ```
+    pub fn fillet_corrections(&self) -> (f64, f64) {
+        use std::f64::consts::PI;
+        let (a, rho) = (self.body_radius, self.rim_radius);
+        let da = 2.0 * PI * rho * ((a - rho) * PI / 2.0 + rho) - PI * (a * a - (a - rho).powi(2)) - 2.0 * PI * a * rho;
+        let dv = 2.0 * PI * (rho * rho * (a - rho / 2.0) - PI * rho * rho / 4.0 * (a - rho + 4.0 * rho / (3.0 * PI)));
+        (da, dv)
     }
 
     /// Exact tail surface area: the tube and its tip (hemispherical cap or flat disc).
@@ -260,6 +287,7 @@ mod tests {
             body_radius: 0.79,
             cylinder_length: 3.21,
             hemisphere: true,
+            rim_radius: 0.0,
             helix: Helix::new(b, lambda, 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0).unwrap(),
             filament_radius: 0.05,
             tail,
@@ -316,6 +344,37 @@ mod tests {
         assert!(d.fluid_distance([-2.0, 0.2, 0.0]) < 0.0);
         assert!(d.fluid_distance([0.0, 1.9, 0.0]) > 0.0); // beyond the wall
         assert!((d.channel_distance([0.0, 1.8, 0.0])).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rim_fillet_distance_and_measures() {
+        let mut d = domain(0.2, 1.6, TailShape::Straight);
+        d.rim_radius = 0.1;
+        // On the arc, at 45 degrees: distance 0; the sharp corner is now outside.
+        let s = std::f64::consts::FRAC_1_SQRT_2 * 0.1;
+        assert!(d.body_distance([0.1 - s, 0.69 + s, 0.0]).abs() < 1e-12);
+        assert!((d.body_distance([0.0, 0.79, 0.0]) - (2f64.sqrt() - 1.0) * 0.1).abs() < 1e-12);
+        // The fillet's measures against a fine quadrature of the arc (Pappus by hand).
+        let (da, dv) = d.fillet_corrections();
+        let n = 200_000;
+        let (mut arc_area, mut quarter) = (0.0, 0.0);
+        for k in 0..n {
+            let t = (k as f64 + 0.5) / n as f64 * std::f64::consts::FRAC_PI_2;
+            let r = 0.69 + 0.1 * t.sin();
+            arc_area += 2.0 * std::f64::consts::PI * r * 0.1 * std::f64::consts::FRAC_PI_2 / n as f64;
+            // the quarter disc as thin radial wedges: area element rho drho dt integrated
+            quarter += 2.0
+                * std::f64::consts::PI
+                * (0.69 + 2.0 / 3.0 * 0.1 * t.sin())
+                * 0.5
+                * 0.01
+                * std::f64::consts::FRAC_PI_2
+                / n as f64;
+        }
+        let square = 2.0 * std::f64::consts::PI * 0.74 * 0.01;
+        let flat = std::f64::consts::PI * (0.79f64.powi(2) - 0.69f64.powi(2)) + 2.0 * std::f64::consts::PI * 0.79 * 0.1;
+        assert!((da - (arc_area - flat)).abs() < 1e-9, "{da} vs {}", arc_area - flat);
+        assert!((dv - (square - quarter)).abs() < 1e-9, "{dv} vs {}", square - quarter);
     }
 
     #[test]

@@ -31,8 +31,8 @@ pub struct SmoothStats {
     pub bad_after: usize,
 }
 
-/// The score `q(T)` of element `t`.
-pub fn score(m: &TetMesh, t: usize) -> f64 {
+/// The straight part of the score: `min(theta_min, 180 - theta_max)`, `-inf` if inverted.
+pub fn angle_score(m: &TetMesh, t: usize) -> f64 {
     let x = m.tet_points(t);
     let v = [x[0], x[1], x[2], x[3]];
     if tet_volume(v) <= 0.0 {
@@ -40,7 +40,12 @@ pub fn score(m: &TetMesh, t: usize) -> f64 {
     }
     let a = dihedral_angles(v);
     let (lo, hi) = a.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
-    let mut q = lo.min(180.0 - hi);
+    lo.min(180.0 - hi)
+}
+
+/// The score `q(T)` of element `t`.
+pub fn score(m: &TetMesh, t: usize) -> f64 {
+    let mut q = angle_score(m, t);
     if m.curved[t] {
         q = q.min(50.0 * m.jacobian_ratios(t));
     }
@@ -125,10 +130,14 @@ fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
         })
         .sum::<f64>()
         / neighbours.len() as f64;
+    // A move may not trade a straight element's shape for a curved neighbour's Jacobian: no
+    // element's angle score may drop below the smaller of its current one and 9 degrees.
+    let floor: Vec<f64> = star.iter().map(|&t| angle_score(m, t as usize).min(9.0)).collect();
     let try_at = |m: &mut TetMesh, p: [f64; 3], best: &mut (f64, [f64; 3])| {
         place(m, v, p, star);
+        let keeps = star.iter().zip(&floor).all(|(&t, &f)| angle_score(m, t as usize) >= f);
         let s = star_score(m, star);
-        if s > best.0 {
+        if keeps && s > best.0 {
             *best = (s, p);
             true
         } else {
@@ -212,7 +221,8 @@ pub fn spread_curvature(m: &mut TetMesh, layers: usize, iterations: usize) -> us
         }
     }
     // Neighbour lists of the free nodes in the region (nodes sharing an element).
-    let free: Vec<usize> = (0..n).filter(|&i| node_in[i] && !on_boundary[i]).collect();
+    // Only mid-edge nodes move: moving vertices as well can flatten the straight elements.
+    let free: Vec<usize> = (m.n_vertices..n).filter(|&i| node_in[i] && !on_boundary[i]).collect();
     let mut index = vec![usize::MAX; n];
     for (k, &i) in free.iter().enumerate() {
         index[i] = k;

@@ -128,6 +128,7 @@ enum Surface {
     Inlet,
     Outlet,
     RearFace,
+    RimFillet,
     BodyCylinder,
     Nose,
     FrontFace,
@@ -142,9 +143,9 @@ struct Surfaces<'a> {
 }
 
 impl Surfaces<'_> {
-    fn all(&self) -> [Surface; 9] {
+    fn all(&self) -> [Surface; 10] {
         use Surface::*;
-        [Wall, Inlet, Outlet, RearFace, BodyCylinder, Nose, FrontFace, Tail, StraightTip]
+        [Wall, Inlet, Outlet, RearFace, RimFillet, BodyCylinder, Nose, FrontFace, Tail, StraightTip]
     }
 
     /// Distance of `p` from surface `s` (infinite where the surface does not exist or `p` is
@@ -153,14 +154,18 @@ impl Surfaces<'_> {
         let d = self.d;
         let a = d.body_radius;
         let c = d.cylinder_length;
+        let rho = d.rim_radius;
         let r = p[1].hypot(p[2]);
         let inf = f64::INFINITY;
         match s {
             Surface::Wall => (p[1].hypot(p[2] - d.offset) - d.channel_radius).abs(),
             Surface::Inlet => (p[0] - self.x_in).abs(),
             Surface::Outlet => (p[0] - self.x_out).abs(),
-            Surface::RearFace if r <= a + TOL => p[0].abs(),
-            Surface::BodyCylinder if p[0] >= -TOL && p[0] <= c + TOL => (r - a).abs(),
+            Surface::RearFace if r <= a - rho + TOL => p[0].abs(),
+            Surface::RimFillet if rho > 0.0 && p[0] <= rho + TOL && r >= a - rho - TOL => {
+                ((p[0] - rho).hypot(r - (a - rho)) - rho).abs()
+            }
+            Surface::BodyCylinder if p[0] >= rho - TOL && p[0] <= c + TOL => (r - a).abs(),
             Surface::Nose if d.hemisphere && p[0] >= c - TOL => ((p[0] - c).hypot(r) - a).abs(),
             Surface::FrontFace if !d.hemisphere && r <= a + TOL => (p[0] - c).abs(),
             Surface::Tail => match d.tail {
@@ -180,7 +185,9 @@ impl Surfaces<'_> {
             Surface::Wall => markers::WALL,
             Surface::Inlet => markers::INLET,
             Surface::Outlet => markers::OUTLET,
-            Surface::RearFace | Surface::BodyCylinder | Surface::Nose | Surface::FrontFace => markers::BODY,
+            Surface::RearFace | Surface::RimFillet | Surface::BodyCylinder | Surface::Nose | Surface::FrontFace => {
+                markers::BODY
+            }
             Surface::Tail | Surface::StraightTip => markers::TAIL,
         }
     }
@@ -207,6 +214,18 @@ impl Surfaces<'_> {
             Surface::Inlet => [self.x_in, p[1], p[2]],
             Surface::Outlet => [self.x_out, p[1], p[2]],
             Surface::RearFace => [0.0, p[1], p[2]],
+            Surface::RimFillet => {
+                // In the meridian plane of p, radially from the fillet's centre circle.
+                let r = p[1].hypot(p[2]);
+                let (a, rho) = (d.body_radius, d.rim_radius);
+                let (dx, dr) = (p[0] - rho, r - (a - rho));
+                let n = dx.hypot(dr);
+                if n == 0.0 || r == 0.0 {
+                    return p;
+                }
+                let r_new = a - rho + rho * dr / n;
+                [rho + rho * dx / n, p[1] * r_new / r, p[2] * r_new / r]
+            }
             Surface::BodyCylinder => radial(p, [0.0; 3], Some(0), d.body_radius),
             Surface::Nose => radial(p, [d.cylinder_length, 0.0, 0.0], None, d.body_radius),
             Surface::FrontFace => [d.cylinder_length, p[1], p[2]],
@@ -252,12 +271,13 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         let dt = d.tail_distance(p).max(0.0);
         let db = d.body_distance(p).abs();
         let dw = (d.channel_radius - p[1].hypot(p[2] - d.offset)).abs();
-        // The rear rim is a crease that the carving chamfers by the local size: keep it fine.
-        let d_rim = p[0].hypot(p[1].hypot(p[2]) - d.body_radius);
+        // The rear rim's fillet is the most curved part of the body: keep it fine.
+        let d_rim = (p[0] - d.rim_radius).hypot(p[1].hypot(p[2]) - (d.body_radius - d.rim_radius)) - d.rim_radius;
+        let d_rim = d_rim.abs();
         (sizes.tail + g * dt)
             .min(sizes.body + g * db)
             .min(sizes.wall + g * dw)
-            .min(0.5 * sizes.body + g * d_rim)
+            .min(0.4 * sizes.body + g * d_rim)
             .min(sizes.far)
     };
     let background = graded_grid([&xs, &ys, &zs], size, 40);
@@ -265,8 +285,12 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     if debug {
         eprintln!("background {} tets {:.2} s", background.tets.len(), t0.elapsed().as_secs_f64());
     }
-    let planes: Vec<FeaturePlane> = [x_in, x_out, 0.0]
+    // Flat faces that meet another surface at a crease stay flat (a sharp rear rim too); with a
+    // rim fillet the rear face joins the body tangentially and its vertices may snap freely.
+    let rear = (d.rim_radius == 0.0).then_some(0.0);
+    let planes: Vec<FeaturePlane> = [x_in, x_out]
         .into_iter()
+        .chain(rear)
         .chain((d.tail == TailShape::Straight).then_some(tip))
         .map(|value| FeaturePlane { axis: 0, value })
         .collect();
@@ -289,7 +313,23 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         let mut p = mid;
         match common.len() {
             0 => {
-                straight.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                // Across a tangent junction (rear face - fillet - cylinder - nose) the ends lie on
+                // neighbouring parts of one smooth surface: project onto the part nearest the
+                // midpoint.
+                let near = surf
+                    .on(ends[0])
+                    .into_iter()
+                    .chain(surf.on(ends[1]))
+                    .filter(|&s| Surfaces::marker(s) == markers::BODY)
+                    .min_by(|&x, &y| surf.distance(x, mid).total_cmp(&surf.distance(y, mid)));
+                let same = surf.on(ends[0]).iter().any(|&s| Surfaces::marker(s) == markers::BODY)
+                    && surf.on(ends[1]).iter().any(|&s| Surfaces::marker(s) == markers::BODY);
+                match near {
+                    Some(s) if same => p = surf.project(s, p),
+                    _ => {
+                        straight.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    }
+                }
             }
             1 => p = surf.project(common[0], p),
             _ => {
@@ -304,11 +344,25 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         p
     };
     let mut mesh = TetMesh::from_linear_unchecked(carved.points, carved.tets, mark, project)?;
+    let flat = |m: &TetMesh| {
+        (0..m.tets.len())
+            .filter(|&t| {
+                let x = m.tet_points(t);
+                crate::mesh::dihedral_angles([x[0], x[1], x[2], x[3]]).iter().any(|&a| a < 1.0)
+            })
+            .count()
+    };
     if debug {
-        eprintln!("P2 {:.2} s", t0.elapsed().as_secs_f64());
+        eprintln!("P2 {:.2} s, {} flat", t0.elapsed().as_secs_f64(), flat(&mesh));
     }
     crate::smoothing::spread_curvature(&mut mesh, 2, 10);
-    let smoothing = improve(&mut mesh, 12.0, 3);
+    if debug {
+        eprintln!("spread: {} flat", flat(&mesh));
+    }
+    let smoothing = improve(&mut mesh, 16.0, 4);
+    if debug {
+        eprintln!("improved: {} flat", flat(&mesh));
+    }
     // Last resort where a face is too curved for its element: straighten that element's
     // boundary mid-nodes (counted in the report; the face is then a chord, not the surface).
     let mut straightened = 0;
@@ -333,6 +387,27 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     }
     if debug {
         eprintln!("smoothed {:.2} s", t0.elapsed().as_secs_f64());
+        let mut boundary = vec![false; mesh.n_vertices];
+        for f in &mesh.faces {
+            for &v in &mesh.face_global_nodes(f)[..3] {
+                boundary[v as usize] = true;
+            }
+        }
+        let mut worst: Vec<(f64, usize)> =
+            (0..mesh.tets.len()).map(|t| (crate::smoothing::score(&mesh, t), t)).filter(|x| x.0 < 5.0).collect();
+        worst.sort_by(|a, b| a.0.total_cmp(&b.0));
+        eprintln!("{} elements below 5", worst.len());
+        for &(q, t) in worst.iter().take(12) {
+            let x = mesh.tet_points(t);
+            let on: Vec<Vec<Surface>> = x[..4].iter().map(|&p| surf.on(p)).collect();
+            let b: Vec<bool> = mesh.tets[t][..4].iter().map(|&v| boundary[v as usize]).collect();
+            let a = crate::mesh::dihedral_angles([x[0], x[1], x[2], x[3]]);
+            eprintln!(
+                "score {q:.2} at {:?} on {on:?} boundary {b:?} dihedral {:?}",
+                x[0].map(|c| (c * 1000.0).round() / 1000.0),
+                a.map(|v| v.round())
+            );
+        }
     }
     mesh.check_jacobians()?;
 
