@@ -100,12 +100,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Free swimming by quasi-steady Stokes mobility: U*, Omega*, Q* of a centre case.
+    /// Free swimming by quasi-steady Stokes mobility: U*, Omega*, Q* of a case.
     ///
     /// Meshes the case, solves the three unit problems (swimmer translating, body turning, tail
-    /// turning) with one factorisation and balances force and torque. Writes DIR/result.json,
-    /// DIR/result.csv, and with `output.vtk` DIR/flow.vtu (lab-frame velocity, pressure) and
-    /// DIR/swimmer.vtu (the swimmer's surface). Rigid-helix tail model only.
+    /// turning) with one factorisation and balances force and torque. Off-centre cases are solved
+    /// at `solver.phases` tail phases over a revolution (average in U_star etc., min/max and the
+    /// per-phase values in result.json). Writes DIR/result.json, DIR/result.csv, and with
+    /// `output.vtk` DIR/flow.vtu (lab- and swimmer-frame velocity, pressure) and DIR/swimmer.vtu
+    /// (the boundary, with a `marker` field). Rigid-helix tail model only.
     Run {
         /// Case file.
         case: PathBuf,
@@ -115,9 +117,29 @@ enum Command {
         /// Override the mesh preset.
         #[arg(long, value_enum)]
         preset: Option<PresetArg>,
+        /// Override `solver.phases` (tail phases per revolution, off-centre cases).
+        #[arg(long)]
+        phases: Option<u32>,
         /// Print the result record as one JSON line.
         #[arg(long)]
         json: bool,
+    },
+    /// Run many cases with `run`: a progress line per case, resumable (cases whose
+    /// DIR/<set>/<robot>/result.json exists are skipped), continuing past a failing case (listed
+    /// at the end, exit status 1). Writes DIR/summary.csv and DIR/results.jsonl (for `compare`).
+    Sweep {
+        /// Case files or folders.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, short = 'o', default_value = "sweep")]
+        out: PathBuf,
+        /// Override the mesh preset of every case.
+        #[arg(long, value_enum)]
+        preset: Option<PresetArg>,
+        /// Override `solver.phases` (off-centre cases).
+        #[arg(long)]
+        phases: Option<u32>,
     },
     /// Validate case files without running anything.
     Check {
@@ -132,6 +154,14 @@ enum PresetArg {
     Coarse,
     Standard,
     Fine,
+}
+
+fn preset_of(p: PresetArg) -> helisim::case::MeshPreset {
+    match p {
+        PresetArg::Coarse => helisim::case::MeshPreset::Coarse,
+        PresetArg::Standard => helisim::case::MeshPreset::Standard,
+        PresetArg::Fine => helisim::case::MeshPreset::Fine,
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -363,16 +393,27 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run { case, out, preset, json } => {
+        Command::Run { case, out, preset, phases, json } => {
             let (_, mut case) = load_cases(&[case])?.remove(0);
-            if let Some(p) = preset {
-                case.mesh.preset = match p {
-                    PresetArg::Coarse => helisim::case::MeshPreset::Coarse,
-                    PresetArg::Standard => helisim::case::MeshPreset::Standard,
-                    PresetArg::Fine => helisim::case::MeshPreset::Fine,
-                };
+            if let Some(n) = phases {
+                case.solver.phases = n;
             }
-            run_case(&case, &out, json)
+            if let Some(p) = preset {
+                case.mesh.preset = preset_of(p);
+            }
+            run_case(&case, &out, if json { Print::Json } else { Print::Line }).map(|_| ())
+        }
+        Command::Sweep { inputs, out, preset, phases } => {
+            let mut cases = load_cases(&inputs)?;
+            for (_, c) in &mut cases {
+                if let Some(p) = preset {
+                    c.mesh.preset = preset_of(p);
+                }
+                if let Some(n) = phases {
+                    c.solver.phases = n;
+                }
+            }
+            sweep(&cases, &out)
         }
         Command::Check { inputs } => {
             let cases = load_cases(&inputs)?;
@@ -448,34 +489,59 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
     s
 }
 
-fn run_case(case: &helisim::case::Case, out: &Path, json: bool) -> Result<()> {
+fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<record::ResultRecord> {
     use helisim::case::TailModel;
     if case.solver.tail_model != TailModel::RigidHelix {
         anyhow::bail!("solver.tail_model = \"travelling-wave\" is not implemented yet (use \"rigid-helix\")");
-    }
-    if case.placement.offset != 0.0 {
-        anyhow::bail!(
-            "off-center cases (placement.offset = {}) are not implemented yet in `run`",
-            case.placement.offset
-        );
     }
     if case.mesh.tail_form != helisim::case::TailForm::Helix {
         anyhow::bail!("`run` needs mesh.tail_form = \"helix\" (the rigid helix model)");
     }
     let t0 = std::time::Instant::now();
-    eprintln!("[1/3] meshing {} ...", case.case.name);
-    let (mesh, report) = build_mesh(case)?;
-    eprintln!(
-        "      {} tetrahedra, {} Taylor-Hood DOFs, {:.1} s",
-        report.quality.tets, report.taylor_hood_dofs, report.seconds
-    );
-    eprintln!("[2/3] factorising and solving three unit problems ...");
+    // On the axis one tail phase is exact (rotation symmetry); off the axis the tail's angle
+    // relative to the wall matters, and the quasi-steady state is averaged over `solver.phases`
+    // equally spaced phases of one revolution.
+    let phases: Vec<f64> = if case.placement.offset == 0.0 {
+        vec![case.tail.phase_deg]
+    } else {
+        let n = case.solver.phases.max(1);
+        (0..n).map(|k| case.tail.phase_deg + 360.0 * k as f64 / n as f64).collect()
+    };
     let chi = case.tail.helix().handedness().chi();
-    let fs = helisim::swimming::free_swimming(&mesh, chi).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
-    eprintln!(
-        "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s)",
-        fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1
-    );
+    let mut per_phase = Vec::new();
+    let mut last = None;
+    for (k, &phase) in phases.iter().enumerate() {
+        let mut c = case.clone();
+        c.tail.phase_deg = phase;
+        eprintln!("[phase {}/{}, {phase:.1} deg] meshing {} ...", k + 1, phases.len(), case.case.name);
+        let (mesh, report) = build_mesh(&c)?;
+        eprintln!(
+            "      {} tetrahedra, {} Taylor-Hood DOFs, {:.1} s; factorising and solving three unit problems ...",
+            report.quality.tets, report.taylor_hood_dofs, report.seconds
+        );
+        let fs = helisim::swimming::free_swimming(&mesh, chi).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
+        eprintln!(
+            "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s)",
+            fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1
+        );
+        per_phase.push(serde_json::json!({"phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star}));
+        if last.is_none() {
+            last = Some((mesh, report, fs.clone()));
+        }
+    }
+    let (mesh, report, mut fs) = last.expect("at least one phase");
+    let stat = |key: &str| {
+        let v: Vec<f64> = per_phase.iter().map(|p| p[key].as_f64().unwrap_or(f64::NAN)).collect();
+        let avg = v.iter().sum::<f64>() / v.len() as f64;
+        (avg, v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+    };
+    let (u_avg, u_min, u_max) = stat("U_star");
+    let (w_avg, w_min, w_max) = stat("Omega_star");
+    let (q_avg, q_min, q_max) = stat("Q_star");
+    let phase0 = (fs.u_star, fs.omega_star, fs.q_star);
+    fs.u_star = u_avg;
+    fs.omega_star = w_avg;
+    fs.q_star = q_avg;
     let f = case.fluid.frequency;
     let d = case.fluid.length_unit;
     let mut rec = record::ResultRecord {
@@ -507,6 +573,9 @@ fn run_case(case: &helisim::case::Case, out: &Path, json: bool) -> Result<()> {
         "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak,
         "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
         "min_dihedral_deg": report.quality.min_dihedral, "max_dihedral_deg": report.quality.max_dihedral,
+        "phases": per_phase.len(), "per_phase": per_phase,
+        "U_star_min": u_min, "U_star_max": u_max, "Omega_star_min": w_min, "Omega_star_max": w_max,
+        "Q_star_min": q_min, "Q_star_max": q_max,
     });
     if let serde_json::Value::Object(m) = extra {
         rec.extra = m;
@@ -522,18 +591,119 @@ fn run_case(case: &helisim::case::Case, out: &Path, json: bool) -> Result<()> {
     atomic::write(&out.join("result.csv"), csv.as_bytes())?;
     if case.output.vtk {
         eprintln!("[3/3] writing VTK ...");
-        write_mesh_files(&mesh, &out.join("swimmer.vtu"), None)?;
+        use helisim::vtk::{self, Field};
+        let lab = fs.flow.velocity.clone();
+        let swimmer: Vec<f64> = lab.chunks(3).flat_map(|u| [u[0] - phase0.0, u[1], u[2]]).collect();
+        let fields = [
+            Field::vector("velocity_lab", lab),
+            Field::vector("velocity_swimmer_frame", swimmer),
+            Field::scalar("pressure", fs.flow.pressure.clone()),
+        ];
+        let flow = out.join("flow.vtu");
+        vtk::write(vtk::volume(&mesh, &fields, &[]), &flow).with_context(|| format!("writing {}", flow.display()))?;
+        let surface = out.join("swimmer.vtu");
+        vtk::write(vtk::boundary(&mesh, &fields), &surface)
+            .with_context(|| format!("writing {}", surface.display()))?;
     }
-    if json {
-        println!("{line}");
-    } else {
-        println!(
+    match print {
+        Print::Json => println!("{line}"),
+        Print::Line => println!(
             "{}: U* = {:.5e} ({:.4e} m/s), Omega* = {:.5} ({:.4} Hz), Q* = {:.4e}; {} tets, {} DOFs, {:.1} s, peak {:.0} MB",
             rec.case, rec.u_star, rec.u_m_s, rec.omega_star, rec.omega_hz, fs.q_star, report.quality.tets, fs.dofs.0,
             t0.elapsed().as_secs_f64(), peak
-        );
+        ),
     }
-    Ok(())
+    Ok(rec)
+}
+
+/// What `run_case` prints on success.
+#[derive(Clone, Copy, PartialEq)]
+enum Print {
+    Json,
+    Line,
+}
+
+/// `helisim sweep`: every case in turn, skipping those with a result (resume), continuing past
+/// failures; summary.csv and results.jsonl over all cases with a result.
+fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let t0 = std::time::Instant::now();
+    let mut failed = Vec::new();
+    let (mut done, mut skipped) = (0usize, 0usize);
+    for (k, (path, case)) in cases.iter().enumerate() {
+        let dir = out.join(case.case.set.as_str()).join(catalogue::file_name(case).trim_end_matches(".toml"));
+        let elapsed = t0.elapsed().as_secs_f64();
+        let eta = if done > 0 { elapsed / done as f64 * (cases.len() - k) as f64 } else { f64::NAN };
+        eprintln!(
+            "== [{}/{}] {} {}  ({:.0} s elapsed, ~{:.0} s to go)",
+            k + 1,
+            cases.len(),
+            case.case.set.as_str(),
+            case.case.name,
+            elapsed,
+            eta
+        );
+        if dir.join("result.json").exists() {
+            eprintln!("   result exists, skipped");
+            skipped += 1;
+            continue;
+        }
+        match run_case(case, &dir, Print::Line) {
+            Ok(_) => done += 1,
+            Err(e) => {
+                eprintln!("   FAILED: {e:#}");
+                failed.push(format!("{}: {e:#}", path.display()));
+            }
+        }
+    }
+    // Summary over everything in the folder that has a result (this run's and earlier ones).
+    let mut csv =
+        String::from("case,set,model,U_star,Omega_star,Q_star,U_m_s,Omega_hz,tets,dofs,total_seconds,peak_rss_mb\n");
+    let mut jsonl = String::new();
+    for (_, case) in cases {
+        let file = out
+            .join(case.case.set.as_str())
+            .join(catalogue::file_name(case).trim_end_matches(".toml"))
+            .join("result.json");
+        let Ok(text) = std::fs::read_to_string(&file) else { continue };
+        let recs = record::parse_json_lines(&text, &file.display().to_string()).map_err(|e| anyhow::anyhow!(e))?;
+        for r in recs {
+            let x = |k: &str| r.extra.get(k).map_or(String::new(), |v| v.to_string());
+            csv += &format!(
+                "{},{},{},{:.8e},{:.8e},{},{:.8e},{:.8e},{},{},{},{}\n",
+                r.case,
+                r.set,
+                r.model,
+                r.u_star,
+                r.omega_star,
+                r.q_star.map_or(String::new(), |q| format!("{q:.8e}")),
+                r.u_m_s,
+                r.omega_hz,
+                x("tets"),
+                x("dofs"),
+                x("total_seconds"),
+                x("peak_rss_mb")
+            );
+            jsonl += &serde_json::to_string(&r)?;
+            jsonl.push('\n');
+        }
+    }
+    atomic::write(&out.join("summary.csv"), csv.as_bytes())?;
+    atomic::write(&out.join("results.jsonl"), jsonl.as_bytes())?;
+    eprintln!(
+        "sweep: {done} run, {skipped} skipped (had results), {} failed; {:.0} s; wrote {}/summary.csv and results.jsonl",
+        failed.len(),
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    );
+    for f in &failed {
+        eprintln!("  failed: {f}");
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        anyhow::bail!("{} of {} cases failed", failed.len(), cases.len())
+    }
 }
 
 /// Peak resident memory of this process (Linux `VmHWM`), MB; 0 where unavailable.

@@ -134,6 +134,34 @@ pub struct FreeSwimming {
     pub dofs: (usize, usize),
     /// Factorisation and solve time, seconds.
     pub seconds: (f64, f64),
+    /// The lab-frame flow of the free-swimming state at the mesh nodes.
+    #[serde(skip)]
+    pub flow: NodalFlow,
+}
+
+/// A flow field at the nodes of a P2 mesh: velocity (3 per node) and pressure (the P1 pressure,
+/// interpolated linearly to the mid-edge nodes).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct NodalFlow {
+    /// Velocity, `[u, v, w]` per node.
+    pub velocity: Vec<f64>,
+    /// Pressure per node.
+    pub pressure: Vec<f64>,
+}
+
+fn nodal_flow(mesh: &TetMesh, th: &crate::fem::taylor_hood::TaylorHood, values: &[f64]) -> NodalFlow {
+    let n = mesh.points.len();
+    let velocity = (0..n).flat_map(|i| (0..3).map(move |c| (i, c))).map(|(i, c)| values[th.u(i as u32, c)]).collect();
+    let mut pressure = vec![0.0; n];
+    for v in 0..mesh.n_vertices {
+        pressure[v] = values[th.p(v as u32)];
+    }
+    for t in &mesh.tets {
+        for (k, &(a, b)) in meshing::p2::TET_EDGES.iter().enumerate() {
+            pressure[t[4 + k] as usize] = 0.5 * (pressure[t[a] as usize] + pressure[t[b] as usize]);
+        }
+    }
+    NodalFlow { velocity, pressure }
 }
 
 /// Solve the free-swimming problem on `mesh` (markers WALL, INLET, OUTLET, BODY, TAIL; the tail
@@ -175,6 +203,7 @@ pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverErr
     let coef = [u, w, tail_rate];
     let values: Vec<f64> =
         (0..sols[0].values.len()).map(|i| (0..3).map(|k| coef[k] * sols[k].values[i]).sum()).collect();
+    let flow = nodal_flow(mesh, &stokes.dofs(), &values);
     let combined = StokesSolution { values, residual: Vec::new(), stats: sols[0].stats };
     let q = stokes.flux(&combined, markers::OUTLET);
     let loads = reaction[0].scaled(u).add(&reaction[1].scaled(w)).add(&reaction[2].scaled(tail_rate));
@@ -195,5 +224,6 @@ pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverErr
         omega_star_traction: -wt * sign,
         dofs: (stokes.dofs().len(), stokes.free_dofs()),
         seconds: (t_factor, t1.elapsed().as_secs_f64()),
+        flow,
     })
 }

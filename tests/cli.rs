@@ -119,3 +119,31 @@ fn closed_stdout_is_not_a_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(out.status.success(), "{:?} {err}", out.status);
 }
+
+#[test]
+fn sweep_resumes_from_existing_results_and_continues_past_a_failing_case() {
+    let dir = crate::util::tempdir();
+    let cases = dir.path().join("cases");
+    std::fs::create_dir_all(&cases).unwrap();
+    let b3 = std::fs::read_to_string(crate::util::case_path("channel1-center", "B3")).unwrap();
+    std::fs::write(cases.join("B3.toml"), &b3).unwrap();
+    // A case that `run` rejects at once (the travelling-wave model is not implemented yet).
+    let bad = b3
+        .replace("name = \"B3\"", "name = \"B2\"")
+        .replace("tail_model = \"rigid-helix\"", "tail_model = \"travelling-wave\"");
+    std::fs::write(cases.join("B2.toml"), bad).unwrap();
+    // B3 has a result already: the sweep must not recompute it.
+    let out = dir.path().join("out");
+    let b3_dir = out.join("channel1-center").join("B3");
+    std::fs::create_dir_all(&b3_dir).unwrap();
+    let rec = r#"{"case":"B3","set":"channel1-center","model":"fem-mobility-rigid-helix","f_hz":3.27,"amplitude_mm":2.0,"wavelength_mm":16.0,"U_m_s":7.0e-4,"Omega_hz":0.09,"U_star":0.022,"Omega_star":0.17,"Q_star":-0.01,"U_over_V":0.01,"tets":1}"#;
+    std::fs::write(b3_dir.join("result.json"), format!("{rec}\n")).unwrap();
+    let o = crate::util::helisim(&["sweep", cases.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("result exists, skipped"), "{err}");
+    assert!(err.contains("1 failed") && err.contains("travelling-wave"), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert!(summary.lines().count() == 2 && summary.contains("B3,channel1-center"), "{summary}");
+    assert!(std::fs::read_to_string(out.join("results.jsonl")).unwrap().contains("\"U_star\":0.022"));
+}
