@@ -1,5 +1,5 @@
 //! Mesh one thesis-like swimmer and print the report.
-//! `cargo run --release --example swimmer_mesh -- B LAMBDA RC OFFSET [coarse|standard|fine] [straight]`
+//! `cargo run --release --example swimmer_mesh -- B LAMBDA RC OFFSET [coarse|standard|fine] [helix|straight|sheared]`
 use meshing::geometry::{SwimmerDomain, TailShape};
 use meshing::swimmer::{swimmer_mesh, MeshSizes, Preset};
 use meshing::{Envelope, Handedness, Helix};
@@ -12,8 +12,16 @@ fn main() {
         Some("fine") => Preset::Fine,
         _ => Preset::Standard,
     };
-    let tail =
-        if a.get(5).map(|s| s == "straight").unwrap_or(false) { TailShape::Straight } else { TailShape::Helical };
+    let tail = match a.get(5).map(|s| s.as_str()) {
+        Some("straight") => TailShape::Straight,
+        Some("sheared") => TailShape::Sheared,
+        _ => TailShape::Helical,
+    };
+    let envelope = if tail == TailShape::Sheared {
+        Envelope::Exponential { rate: 100.0 / 4.8 }
+    } else {
+        Envelope::Gaussian { width: 0.3 }
+    };
     let d = SwimmerDomain {
         channel_radius: num(2, 1.8),
         channel_length: 50.0,
@@ -22,8 +30,7 @@ fn main() {
         cylinder_length: 3.21,
         hemisphere: true,
         rim_radius: 0.08,
-        helix: Helix::new(num(0, 0.2), num(1, 1.6), 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0)
-            .unwrap(),
+        helix: Helix::new(num(0, 0.2), num(1, 1.6), 4.8, envelope, Handedness::Left, 0.0).unwrap(),
         filament_radius: 0.05,
         tail,
     };

@@ -491,11 +491,9 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
 
 fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<record::ResultRecord> {
     use helisim::case::TailModel;
-    if case.solver.tail_model != TailModel::RigidHelix {
-        anyhow::bail!("solver.tail_model = \"travelling-wave\" is not implemented yet (use \"rigid-helix\")");
-    }
-    if case.mesh.tail_form != helisim::case::TailForm::Helix {
-        anyhow::bail!("`run` needs mesh.tail_form = \"helix\" (the rigid helix model)");
+    let travelling = case.solver.tail_model == TailModel::TravellingWave;
+    if !travelling && case.mesh.tail_form != helisim::case::TailForm::Helix {
+        anyhow::bail!("`run` with the rigid-helix model needs mesh.tail_form = \"helix\"");
     }
     let t0 = std::time::Instant::now();
     // On the axis one tail phase is exact (rotation symmetry); off the axis the tail's angle
@@ -519,7 +517,14 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
             "      {} tetrahedra, {} Taylor-Hood DOFs, {:.1} s; factorising and solving three unit problems ...",
             report.quality.tets, report.taylor_hood_dofs, report.seconds
         );
-        let fs = helisim::swimming::free_swimming(&mesh, chi).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
+        let d = helisim::swimming::domain(&c);
+        let motion = if travelling {
+            helisim::swimming::TailMotion::TravellingWave(&d.helix)
+        } else {
+            helisim::swimming::TailMotion::RigidRotation
+        };
+        let fs =
+            helisim::swimming::free_swimming_with(&mesh, chi, motion).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
         eprintln!(
             "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s)",
             fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1
@@ -547,7 +552,7 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
     let mut rec = record::ResultRecord {
         case: case.case.name.clone(),
         set: case.case.set.as_str().to_string(),
-        model: "fem-mobility-rigid-helix".into(),
+        model: if travelling { "fem-mobility-travelling-wave" } else { "fem-mobility-rigid-helix" }.into(),
         f_hz: f,
         amplitude_mm: case.tail.amplitude * d * 1e3,
         wavelength_mm: case.tail.wavelength * d * 1e3,

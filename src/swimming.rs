@@ -34,15 +34,21 @@ use crate::fem::stokes::{Loads, Stokes, StokesSolution};
 pub fn domain(case: &Case) -> SwimmerDomain {
     let t = &case.tail;
     let helix = t.helix();
-    let helix = meshing::Helix::new(
-        t.amplitude,
-        t.wavelength,
-        t.length,
-        Envelope::Gaussian { width: t.envelope_width() },
-        helix.handedness(),
-        helix.phase(),
-    )
-    .expect("validated by Case::validate");
+    let travelling = case.solver.tail_model == crate::case::TailModel::TravellingWave;
+    // The thesis' model keeps its own ramp (the sheared cylinder can follow a kink).
+    let helix = if travelling {
+        helix
+    } else {
+        meshing::Helix::new(
+            t.amplitude,
+            t.wavelength,
+            t.length,
+            Envelope::Gaussian { width: t.envelope_width() },
+            helix.handedness(),
+            helix.phase(),
+        )
+        .expect("validated by Case::validate")
+    };
     SwimmerDomain {
         channel_radius: case.channel.radius,
         channel_length: case.channel.length,
@@ -53,9 +59,10 @@ pub fn domain(case: &Case) -> SwimmerDomain {
         rim_radius: case.mesh.rim_fillet,
         helix,
         filament_radius: t.filament_radius,
-        tail: match case.mesh.tail_form {
-            TailForm::Helix => TailShape::Helical,
-            TailForm::Straight => TailShape::Straight,
+        tail: match (travelling, case.mesh.tail_form) {
+            (true, _) => TailShape::Sheared,
+            (false, TailForm::Helix) => TailShape::Helical,
+            (false, TailForm::Straight) => TailShape::Straight,
         },
     }
 }
@@ -164,9 +171,24 @@ fn nodal_flow(mesh: &TetMesh, th: &crate::fem::taylor_hood::TaylorHood, values: 
     NodalFlow { velocity, pressure }
 }
 
+/// How the tail's surface moves at unit rate (DESIGN.md section 4).
+#[derive(Debug, Clone, Copy)]
+pub enum TailMotion<'a> {
+    /// Rigid rotation about x: `v = e_x x x`.
+    RigidRotation,
+    /// The thesis' travelling wave: each y-z section of the tail translates on a circle with its
+    /// centre-line point, `v = e_x x (0, c_y(-x), c_z(-x))` (no spin about the centre line).
+    TravellingWave(&'a meshing::Helix),
+}
+
 /// Solve the free-swimming problem on `mesh` (markers WALL, INLET, OUTLET, BODY, TAIL; the tail
 /// rigid, turning about the x axis). `chi` is +1 for a left-handed helix.
 pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverError> {
+    free_swimming_with(mesh, chi, TailMotion::RigidRotation)
+}
+
+/// [`free_swimming`] with the given tail motion.
+pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Result<FreeSwimming, SolverError> {
     let t0 = Instant::now();
     let stokes = Stokes::new(mesh, 1.0, &[markers::WALL, markers::BODY, markers::TAIL], false)?;
     let t_factor = t0.elapsed().as_secs_f64();
@@ -174,7 +196,18 @@ pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverErr
     let spin = |w: f64, x: [f64; 3]| [0.0, -w * x[2], w * x[1]];
     let translate = |m: u8, _x: [f64; 3]| if m == markers::WALL { [0.0; 3] } else { [1.0, 0.0, 0.0] };
     let body_turn = |m: u8, x: [f64; 3]| if m == markers::BODY { spin(1.0, x) } else { [0.0; 3] };
-    let tail_turn = |m: u8, x: [f64; 3]| if m == markers::TAIL { spin(1.0, x) } else { [0.0; 3] };
+    let tail_turn = |m: u8, x: [f64; 3]| {
+        if m != markers::TAIL {
+            return [0.0; 3];
+        }
+        match motion {
+            TailMotion::RigidRotation => spin(1.0, x),
+            TailMotion::TravellingWave(h) => {
+                let c = h.point(-x[0].clamp(-h.length(), 0.0));
+                spin(1.0, [x[0], c[1], c[2]])
+            }
+        }
+    };
     let problems: [&(dyn Fn(u8, [f64; 3]) -> [f64; 3] + Sync); 3] = [&translate, &body_turn, &tail_turn];
     let mut sols: Vec<StokesSolution> = Vec::new();
     let mut reaction = Vec::new();

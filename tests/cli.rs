@@ -142,7 +142,7 @@ fn sweep_resumes_from_existing_results_and_continues_past_a_failing_case() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("result exists, skipped"), "{err}");
-    assert!(err.contains("1 failed") && err.contains("travelling-wave"), "{err}");
+    assert!(err.contains("1 failed") && err.contains("tail_form"), "{err}");
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
     assert!(summary.lines().count() == 2 && summary.contains("B3,channel1-center"), "{summary}");
     assert!(std::fs::read_to_string(out.join("results.jsonl")).unwrap().contains("\"U_star\":0.022"));

@@ -60,6 +60,15 @@ fn representative() -> Vec<(String, Case)> {
         c.placement.offset = 0.4;
         out.push((format!("{robot} off-center"), c));
     }
+    // The other tail forms: the thesis' sheared cylinder (travelling-wave model) and the straight
+    // reference cylinder of the ALE method.
+    let mut c = load("channel1-center", "B3");
+    c.mesh.preset = MeshPreset::Coarse;
+    c.solver.tail_model = helisim::case::TailModel::TravellingWave;
+    out.push(("B3 sheared (travelling wave)".into(), c.clone()));
+    c.solver.tail_model = helisim::case::TailModel::RigidHelix;
+    c.mesh.tail_form = helisim::case::TailForm::Straight;
+    out.push(("B3 straight".into(), c));
     out
 }
 

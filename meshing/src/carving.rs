@@ -96,7 +96,8 @@ pub fn carve(
 ) -> (LinearMesh, CarveStats) {
     let mut points = background.points.clone();
     let tets = &background.tets;
-    let mut f: Vec<f64> = points.par_iter().map(|&p| phi(p)).collect();
+    // Values at round-off level are zeros: a root found at such a vertex would duplicate it.
+    let mut f: Vec<f64> = points.par_iter().map(|&p| phi(p)).map(|v| if v.abs() < 1e-12 { 0.0 } else { v }).collect();
     // Unique edges, in a deterministic order.
     let mut edges: Vec<(u32, u32)> = tets
         .iter()

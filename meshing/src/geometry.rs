@@ -26,6 +26,11 @@ pub enum TailShape {
     Helical,
     /// The straight reference cylinder of the thesis' ALE model.
     Straight,
+    /// The thesis' straight cylinder displaced by the travelling wave at one instant: every y-z
+    /// cross-section is the disc of radius `r` centred on the centre line, `{(x, c_perp(-x) + r n)}`
+    /// for `-L <= x <= 0`, flat ends. Volume `pi r^2 L` (Cavalieri); its perpendicular
+    /// sections are thinner than the tube's at large pitch angles.
+    Sheared,
 }
 
 /// The swimmer in its channel.
@@ -164,6 +169,13 @@ impl SwimmerDomain {
                 let qy = p[0].max(-l - p[0]);
                 qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
             }
+            TailShape::Sheared => {
+                let x = p[0].clamp(-l, 0.0);
+                let c = self.helix.point(-x);
+                let qx = (p[1] - c[1]).hypot(p[2] - c[2]) - r;
+                let qy = p[0].max(-l - p[0]);
+                qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
+            }
             TailShape::Helical => {
                 // Far from the tail's enclosing cylinder a lower bound is enough (the sign and the
                 // size grading are all that is asked of it there) and saves the curve search.
@@ -198,7 +210,7 @@ impl SwimmerDomain {
     pub fn tail_arc_length(&self) -> f64 {
         match self.tail {
             TailShape::Helical => self.helix.arc_length(),
-            TailShape::Straight => self.helix.length(),
+            TailShape::Straight | TailShape::Sheared => self.helix.length(),
         }
     }
 
@@ -246,6 +258,24 @@ impl SwimmerDomain {
         use std::f64::consts::PI;
         let r = self.filament_radius;
         let tip = if self.tail == TailShape::Helical { 2.0 * PI * r * r } else { PI * r * r };
+        if self.tail == TailShape::Sheared {
+            // Lateral area: |dX/dx x dX/dtheta| = r sqrt(1 + (c_perp' . n)^2), by Gauss-Legendre
+            // in x and the (spectrally accurate) trapezoidal rule in theta.
+            let l = self.helix.length();
+            let lateral = crate::quadrature::gauss_legendre(0.0, l, 2000, |s| {
+                let d = self.helix.derivative(s);
+                let n = 64;
+                (0..n)
+                    .map(|k| {
+                        let t = 2.0 * PI * k as f64 / n as f64;
+                        let c = d[1] * t.cos() + d[2] * t.sin();
+                        r * (1.0 + c * c).sqrt() * 2.0 * PI / n as f64
+                    })
+                    .sum::<f64>()
+                    / d[0].abs()
+            });
+            return lateral + tip;
+        }
         2.0 * PI * r * self.tail_arc_length() + tip
     }
 

@@ -172,9 +172,22 @@ impl Surfaces<'_> {
                 TailShape::Helical => d.tail_distance(p).abs(),
                 TailShape::Straight if p[0] >= -d.helix.length() - TOL => (r - d.filament_radius).abs(),
                 TailShape::Straight => inf,
+                TailShape::Sheared if p[0] >= -d.helix.length() - TOL && p[0] <= TOL => {
+                    let c = d.helix.point(-p[0].clamp(-d.helix.length(), 0.0));
+                    ((p[1] - c[1]).hypot(p[2] - c[2]) - d.filament_radius).abs()
+                }
+                TailShape::Sheared => inf,
             },
             Surface::StraightTip if d.tail == TailShape::Straight && r <= d.filament_radius + TOL => {
                 (p[0] + d.helix.length()).abs()
+            }
+            Surface::StraightTip if d.tail == TailShape::Sheared => {
+                let c = d.helix.point(d.helix.length());
+                if (p[1] - c[1]).hypot(p[2] - c[2]) <= d.filament_radius + TOL {
+                    (p[0] + d.helix.length()).abs()
+                } else {
+                    inf
+                }
             }
             _ => inf,
         }
@@ -236,6 +249,10 @@ impl Surfaces<'_> {
                     radial(p, [c[0], c[1], c[2]], None, d.filament_radius)
                 }
                 TailShape::Straight => radial(p, [0.0; 3], Some(0), d.filament_radius),
+                TailShape::Sheared => {
+                    let c = d.helix.point(-p[0].clamp(-d.helix.length(), 0.0));
+                    radial(p, [p[0], c[1], c[2]], Some(0), d.filament_radius)
+                }
             },
             Surface::StraightTip => [-d.helix.length(), p[1], p[2]],
         }
@@ -291,7 +308,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     let planes: Vec<FeaturePlane> = [x_in, x_out]
         .into_iter()
         .chain(rear)
-        .chain((d.tail == TailShape::Straight).then_some(tip))
+        .chain((d.tail != TailShape::Helical).then_some(tip))
         .map(|value| FeaturePlane { axis: 0, value })
         .collect();
     // The grid ends at the inlet and outlet, so the carving sees an infinite channel: the ends
@@ -301,6 +318,19 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     };
     let (carved, carve_stats) = carve(&background, phi, &planes, 0.3);
     let surf = Surfaces { d, x_in, x_out };
+    if std::env::var("HELISIM_MESH_DEBUG").is_ok() {
+        for t in carved
+            .tets
+            .iter()
+            .filter(|t| crate::mesh::tet_volume(t.map(|i| carved.points[i as usize])).abs() < 1e-300)
+            .take(3)
+        {
+            eprintln!(
+                "zero-volume {t:?}: {:?}",
+                t.map(|i| (carved.points[i as usize], phi(carved.points[i as usize])))
+            );
+        }
+    }
     let mark = |f: [[f64; 3]; 3]| {
         let c = [0, 1, 2].map(|k| (f[0][k] + f[1][k] + f[2][k]) / 3.0);
         let s = surf.all().into_iter().min_by(|&a, &b| surf.distance(a, c).total_cmp(&surf.distance(b, c))).unwrap();
