@@ -127,10 +127,8 @@ fn sweep_resumes_from_existing_results_and_continues_past_a_failing_case() {
     std::fs::create_dir_all(&cases).unwrap();
     let b3 = std::fs::read_to_string(crate::util::case_path("channel1-center", "B3")).unwrap();
     std::fs::write(cases.join("B3.toml"), &b3).unwrap();
-    // A case that `run` rejects at once (the travelling-wave model is not implemented yet).
-    let bad = b3
-        .replace("name = \"B3\"", "name = \"B2\"")
-        .replace("tail_model = \"rigid-helix\"", "tail_model = \"travelling-wave\"");
+    // A case that `run` rejects at once (the rigid helix needs the helical tail form).
+    let bad = b3.replace("name = \"B3\"", "name = \"B2\"").replace("tail_form = \"helix\"", "tail_form = \"straight\"");
     std::fs::write(cases.join("B2.toml"), bad).unwrap();
     // B3 has a result already: the sweep must not recompute it.
     let out = dir.path().join("out");
