@@ -377,6 +377,26 @@ mod tests {
     }
 
     #[test]
+    fn sheared_cylinder_sections_are_discs_on_the_centre_line() {
+        let mut d = domain(0.3, 1.2, TailShape::Sheared);
+        for k in 1..40 {
+            let s = 4.8 * k as f64 / 40.0;
+            let c = d.helix.point(s);
+            // Any point at distance r in the y-z plane from the centre-line point is on the surface.
+            let t = 0.7 * k as f64;
+            let p = [c[0], c[1] + 0.05 * t.cos(), c[2] + 0.05 * t.sin()];
+            assert!(d.tail_distance(p).abs() < 1e-12, "s = {s}");
+            assert!(d.tail_distance([c[0], c[1], c[2]]) < 0.0);
+        }
+        // Cavalieri: the volume is that of the straight cylinder; with no amplitude, so is the area.
+        let straight = domain(0.3, 1.2, TailShape::Straight);
+        assert!((d.fluid_volume() - straight.fluid_volume()).abs() < 1e-12);
+        assert!(d.tail_area() > straight.tail_area());
+        d.helix = Helix::new(0.0, 1.2, 4.8, Envelope::Uniform, Handedness::Left, 0.0).unwrap();
+        assert!((d.tail_area() - straight.tail_area()).abs() < 1e-10, "{} vs {}", d.tail_area(), straight.tail_area());
+    }
+
+    #[test]
     fn rim_fillet_distance_and_measures() {
         let mut d = domain(0.2, 1.6, TailShape::Straight);
         d.rim_radius = 0.1;
