@@ -526,8 +526,8 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         let fs =
             helisim::swimming::free_swimming_with(&mesh, chi, motion).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
         eprintln!(
-            "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s)",
-            fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1
+            "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s; refinement steps, residuals {:?})",
+            fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1, fs.solves
         );
         per_phase.push(serde_json::json!({"phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star}));
         if last.is_none() {
@@ -573,7 +573,7 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         "U_star_traction": fs.u_star_traction, "Omega_star_traction": fs.omega_star_traction,
         "motor_torque_star": fs.motor_torque, "power_star": fs.power,
         "loads": fs.loads, "unit_loads_translation_body_tail": fs.unit_loads,
-        "tets": report.quality.tets, "dofs": fs.dofs.0, "free_dofs": fs.dofs.1,
+        "tets": report.quality.tets, "dofs": fs.dofs.0, "free_dofs": fs.dofs.1, "solves": fs.solves,
         "mesh_seconds": report.seconds, "factor_seconds": fs.seconds.0, "solve_seconds": fs.seconds.1,
         "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak,
         "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),

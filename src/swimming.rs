@@ -141,6 +141,8 @@ pub struct FreeSwimming {
     pub dofs: (usize, usize),
     /// Factorisation and solve time, seconds.
     pub seconds: (f64, f64),
+    /// Refinement steps and final relative residual of the three solves.
+    pub solves: Vec<(usize, f64)>,
     /// The lab-frame flow of the free-swimming state at the mesh nodes.
     #[serde(skip)]
     pub flow: NodalFlow,
@@ -257,6 +259,7 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
         omega_star_traction: -wt * sign,
         dofs: (stokes.dofs().len(), stokes.free_dofs()),
         seconds: (t_factor, t1.elapsed().as_secs_f64()),
+        solves: sols.iter().map(|s| (s.stats.refinements, s.stats.residual)).collect(),
         flow,
     })
 }
