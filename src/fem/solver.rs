@@ -142,7 +142,10 @@ impl Ldlt {
         self.apply_inverse(&mut x);
         let mut r = vec![0.0; b.len()];
         let mut stats = SolveStats::default();
-        for step in 0..=8 {
+        // Two refinement steps settle most systems; where the regularised factorisation is a
+        // poorer approximation, GMRES preconditioned by it converges in fewer solves than
+        // continued fixed-point refinement.
+        for step in 0..=2 {
             a.mul(&x, &mut r);
             for (ri, bi) in r.iter_mut().zip(b) {
                 *ri = bi - *ri;
@@ -157,13 +160,10 @@ impl Ldlt {
                 *xi += di;
             }
         }
-        if stats.residual < 1e-9 {
-            return Ok((x, stats));
-        }
-        // Refinement stalls when the regularised factorisation is far from `a` (poorly shaped
-        // elements): GMRES preconditioned by it converges where the fixed-point iteration does not.
-        let rn = self.gmres(a, b, &mut x, 1e-11, 300);
-        stats = SolveStats { residual: rn, refinements: stats.refinements + 1 };
+        // The fixed point converges linearly and stalls where the regularised factorisation is far
+        // from `a` (poorly shaped elements); GMRES preconditioned by it does not.
+        let (rn, iterations) = self.gmres(a, b, &mut x, 1e-12, 300);
+        stats = SolveStats { residual: rn, refinements: stats.refinements + iterations };
         if rn < 1e-9 {
             Ok((x, stats))
         } else {
@@ -172,8 +172,8 @@ impl Ldlt {
     }
 
     /// Restarted GMRES(30) with right preconditioning by the factorisation, from `x`; returns the
-    /// final relative residual.
-    fn gmres(&self, a: &CscMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> f64 {
+    /// final relative residual and the iterations (one preconditioner solve each).
+    fn gmres(&self, a: &CscMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> (f64, usize) {
         let n = b.len();
         let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
         let bn = dot(b, b).sqrt();
@@ -187,7 +187,7 @@ impl Ldlt {
             }
             let beta = dot(&r, &r).sqrt();
             if beta / bn < tol || total >= max_iter {
-                return beta / bn;
+                return (beta / bn, total);
             }
             let mut v: Vec<Vec<f64>> = vec![r.iter().map(|ri| ri / beta).collect()];
             let mut z: Vec<Vec<f64>> = Vec::new();
