@@ -120,6 +120,9 @@ enum Command {
         /// Override `solver.phases` (tail phases per revolution, off-centre cases).
         #[arg(long)]
         phases: Option<u32>,
+        /// Override `solver.tail_model`.
+        #[arg(long, value_enum)]
+        tail_model: Option<TailModelArg>,
         /// Print the result record as one JSON line.
         #[arg(long)]
         json: bool,
@@ -140,6 +143,9 @@ enum Command {
         /// Override `solver.phases` (off-centre cases).
         #[arg(long)]
         phases: Option<u32>,
+        /// Override `solver.tail_model` of every case.
+        #[arg(long, value_enum)]
+        tail_model: Option<TailModelArg>,
     },
     /// Validate case files without running anything.
     Check {
@@ -154,6 +160,19 @@ enum PresetArg {
     Coarse,
     Standard,
     Fine,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TailModelArg {
+    RigidHelix,
+    TravellingWave,
+}
+
+fn tail_model_of(t: TailModelArg) -> helisim::case::TailModel {
+    match t {
+        TailModelArg::RigidHelix => helisim::case::TailModel::RigidHelix,
+        TailModelArg::TravellingWave => helisim::case::TailModel::TravellingWave,
+    }
 }
 
 fn preset_of(p: PresetArg) -> helisim::case::MeshPreset {
@@ -393,19 +412,25 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run { case, out, preset, phases, json } => {
+        Command::Run { case, out, preset, phases, tail_model, json } => {
             let (_, mut case) = load_cases(&[case])?.remove(0);
             if let Some(n) = phases {
                 case.solver.phases = n;
+            }
+            if let Some(t) = tail_model {
+                case.solver.tail_model = tail_model_of(t);
             }
             if let Some(p) = preset {
                 case.mesh.preset = preset_of(p);
             }
             run_case(&case, &out, if json { Print::Json } else { Print::Line }).map(|_| ())
         }
-        Command::Sweep { inputs, out, preset, phases } => {
+        Command::Sweep { inputs, out, preset, phases, tail_model } => {
             let mut cases = load_cases(&inputs)?;
             for (_, c) in &mut cases {
+                if let Some(t) = tail_model {
+                    c.solver.tail_model = tail_model_of(t);
+                }
                 if let Some(p) = preset {
                     c.mesh.preset = preset_of(p);
                 }
