@@ -106,7 +106,7 @@ enum Command {
     /// turning) with one factorisation and balances force and torque. Off-centre cases are solved
     /// at `solver.phases` tail phases over a revolution (average in U_star etc., min/max and the
     /// per-phase values in result.json). Writes DIR/result.json, DIR/result.csv, and with
-    /// `output.vtk` DIR/flow.vtu (lab- and swimmer-frame velocity, pressure) and DIR/swimmer.vtu
+    /// `output.vtk` DIR/flow.vtu (lab- and swimmer-frame velocity, pressure, cell vorticity) and DIR/swimmer.vtu
     /// (the boundary, with a `marker` field). Rigid-helix tail model only.
     Run {
         /// Case file.
@@ -629,8 +629,9 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
             Field::vector("velocity_swimmer_frame", swimmer),
             Field::scalar("pressure", fs.flow.pressure.clone()),
         ];
+        let vort = [Field::vector("vorticity", helisim::swimming::vorticity(&mesh, &fs.flow.velocity))];
         let flow = out.join("flow.vtu");
-        vtk::write(vtk::volume(&mesh, &fields, &[]), &flow).with_context(|| format!("writing {}", flow.display()))?;
+        vtk::write(vtk::volume(&mesh, &fields, &vort), &flow).with_context(|| format!("writing {}", flow.display()))?;
         let surface = out.join("swimmer.vtu");
         vtk::write(vtk::boundary(&mesh, &fields), &surface)
             .with_context(|| format!("writing {}", surface.display()))?;

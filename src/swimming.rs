@@ -158,6 +158,32 @@ pub struct NodalFlow {
     pub pressure: Vec<f64>,
 }
 
+/// Vorticity `curl u` of a nodal P2 velocity (3 per node) at each element's centroid, through the
+/// isoparametric map: `grad N = J^-T grad_xi N`.
+pub fn vorticity(mesh: &TetMesh, velocity: &[f64]) -> Vec<f64> {
+    use meshing::p2::{inv3, jacobian, shape_gradients};
+    let xi = [0.25; 3];
+    let g = shape_gradients(xi);
+    let mut out = Vec::with_capacity(3 * mesh.tets.len());
+    for (t, tet) in mesh.tets.iter().enumerate() {
+        let x = mesh.tet_points(t);
+        let (j, det) = jacobian(&x, xi);
+        let inv = inv3(&j, det);
+        // du[c][i] = d u_c / d x_i
+        let mut du = [[0.0; 3]; 3];
+        for (a, &n) in tet.iter().enumerate() {
+            let gx: [f64; 3] = std::array::from_fn(|i| (0..3).map(|d| inv[d][i] * g[a][d]).sum());
+            for c in 0..3 {
+                for i in 0..3 {
+                    du[c][i] += velocity[3 * n as usize + c] * gx[i];
+                }
+            }
+        }
+        out.extend([du[2][1] - du[1][2], du[0][2] - du[2][0], du[1][0] - du[0][1]]);
+    }
+    out
+}
+
 fn nodal_flow(mesh: &TetMesh, th: &crate::fem::taylor_hood::TaylorHood, values: &[f64]) -> NodalFlow {
     let n = mesh.points.len();
     let velocity = (0..n).flat_map(|i| (0..3).map(move |c| (i, c))).map(|(i, c)| values[th.u(i as u32, c)]).collect();
