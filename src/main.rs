@@ -107,7 +107,8 @@ enum Command {
     /// at `solver.phases` tail phases over a revolution (average in U_star etc., min/max and the
     /// per-phase values in result.json). Writes DIR/result.json, DIR/result.csv, and with
     /// `output.vtk` DIR/flow.vtu (lab- and swimmer-frame velocity, pressure, cell vorticity) and DIR/swimmer.vtu
-    /// (the boundary, with a `marker` field). Rigid-helix tail model only.
+    /// (the boundary, with a `marker` field). Tail kinematics from `solver.tail_model` (or
+    /// --tail-model): the rigid helix, or the thesis' travelling wave on its displaced cylinder.
     Run {
         /// Case file.
         case: PathBuf,
