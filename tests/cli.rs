@@ -90,7 +90,7 @@ fn help_explains_the_commands() {
     let out = helisim(&["--help"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for cmd in ["rft", "compare", "cases", "check"] {
+    for cmd in ["rft", "compare", "cases", "check", "mesh", "run", "sweep", "validate"] {
         assert!(text.contains(cmd), "{cmd}");
     }
 }
