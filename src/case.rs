@@ -60,7 +60,8 @@ impl CaseError {
         }
     }
 
-    fn with_path(mut self, p: &str) -> Self {
+    /// The same error, reported against `p` (a file, or where an overriding value came from).
+    pub fn with_path(mut self, p: &str) -> Self {
         match &mut self {
             CaseError::Io { path, .. } | CaseError::Parse { path, .. } | CaseError::Range { path, .. } => {
                 *path = p.to_string()

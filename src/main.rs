@@ -115,15 +115,8 @@ enum Command {
         /// Output folder.
         #[arg(long, short = 'o', default_value = "results")]
         out: PathBuf,
-        /// Override the mesh preset.
-        #[arg(long, value_enum)]
-        preset: Option<PresetArg>,
-        /// Override `solver.phases` (tail phases per revolution, off-centre cases).
-        #[arg(long)]
-        phases: Option<u32>,
-        /// Override `solver.tail_model`.
-        #[arg(long, value_enum)]
-        tail_model: Option<TailModelArg>,
+        #[command(flatten)]
+        overrides: Overrides,
         /// Print the result record as one JSON line.
         #[arg(long)]
         json: bool,
@@ -138,15 +131,8 @@ enum Command {
         /// Output folder.
         #[arg(long, short = 'o', default_value = "sweep")]
         out: PathBuf,
-        /// Override the mesh preset of every case.
-        #[arg(long, value_enum)]
-        preset: Option<PresetArg>,
-        /// Override `solver.phases` (off-centre cases).
-        #[arg(long)]
-        phases: Option<u32>,
-        /// Override `solver.tail_model` of every case.
-        #[arg(long, value_enum)]
-        tail_model: Option<TailModelArg>,
+        #[command(flatten)]
+        overrides: Overrides,
     },
     /// Validate case files without running anything.
     Check {
@@ -154,6 +140,37 @@ enum Command {
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
     },
+}
+
+/// Case-file settings that `run` and `sweep` can override from the command line.
+#[derive(clap::Args)]
+struct Overrides {
+    /// Override `mesh.preset`.
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
+    /// Override `solver.phases` (tail phases per revolution, off-centre cases).
+    #[arg(long)]
+    phases: Option<u32>,
+    /// Override `solver.tail_model`.
+    #[arg(long, value_enum)]
+    tail_model: Option<TailModelArg>,
+}
+
+impl Overrides {
+    /// Apply to `c` (read from `path`) and validate again, so an out-of-range override is the
+    /// same clear error as in a case file.
+    fn apply(&self, path: &Path, c: &mut helisim::case::Case) -> Result<(), CaseError> {
+        if let Some(p) = self.preset {
+            c.mesh.preset = preset_of(p);
+        }
+        if let Some(n) = self.phases {
+            c.solver.phases = n;
+        }
+        if let Some(t) = self.tail_model {
+            c.solver.tail_model = tail_model_of(t);
+        }
+        c.validate().map_err(|e| e.with_path(&format!("{} with command-line overrides", path.display())))
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -413,31 +430,15 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run { case, out, preset, phases, tail_model, json } => {
-            let (_, mut case) = load_cases(&[case])?.remove(0);
-            if let Some(n) = phases {
-                case.solver.phases = n;
-            }
-            if let Some(t) = tail_model {
-                case.solver.tail_model = tail_model_of(t);
-            }
-            if let Some(p) = preset {
-                case.mesh.preset = preset_of(p);
-            }
+        Command::Run { case, out, overrides, json } => {
+            let (path, mut case) = load_cases(&[case])?.remove(0);
+            overrides.apply(&path, &mut case)?;
             run_case(&case, &out, if json { Print::Json } else { Print::Line }).map(|_| ())
         }
-        Command::Sweep { inputs, out, preset, phases, tail_model } => {
+        Command::Sweep { inputs, out, overrides } => {
             let mut cases = load_cases(&inputs)?;
-            for (_, c) in &mut cases {
-                if let Some(t) = tail_model {
-                    c.solver.tail_model = tail_model_of(t);
-                }
-                if let Some(p) = preset {
-                    c.mesh.preset = preset_of(p);
-                }
-                if let Some(n) = phases {
-                    c.solver.phases = n;
-                }
+            for (path, c) in &mut cases {
+                overrides.apply(path, c)?;
             }
             sweep(&cases, &out)
         }
@@ -528,7 +529,7 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
     let phases: Vec<f64> = if case.placement.offset == 0.0 {
         vec![case.tail.phase_deg]
     } else {
-        let n = case.solver.phases.max(1);
+        let n = case.solver.phases;
         (0..n).map(|k| case.tail.phase_deg + 360.0 * k as f64 / n as f64).collect()
     };
     let chi = case.tail.helix().handedness().chi();
@@ -655,6 +656,11 @@ enum Print {
     Line,
 }
 
+/// Where `sweep` keeps a case's results: DIR/<set>/<robot>.
+fn result_dir(out: &Path, case: &helisim::case::Case) -> PathBuf {
+    out.join(case.case.set.as_str()).join(catalogue::file_name(case).trim_end_matches(".toml"))
+}
+
 /// `helisim sweep`: every case in turn, skipping those with a result (resume), continuing past
 /// failures; summary.csv and results.jsonl over all cases with a result.
 fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path) -> Result<()> {
@@ -663,7 +669,7 @@ fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path) -> Result<()> {
     let mut failed = Vec::new();
     let (mut done, mut skipped) = (0usize, 0usize);
     for (k, (path, case)) in cases.iter().enumerate() {
-        let dir = out.join(case.case.set.as_str()).join(catalogue::file_name(case).trim_end_matches(".toml"));
+        let dir = result_dir(out, case);
         let elapsed = t0.elapsed().as_secs_f64();
         let eta = if done > 0 { elapsed / done as f64 * (cases.len() - k) as f64 } else { f64::NAN };
         eprintln!(

@@ -145,3 +145,15 @@ fn sweep_resumes_from_existing_results_and_continues_past_a_failing_case() {
     assert!(summary.lines().count() == 2 && summary.contains("B3,channel1-center"), "{summary}");
     assert!(std::fs::read_to_string(out.join("results.jsonl")).unwrap().contains("\"U_star\":0.022"));
 }
+
+#[test]
+fn out_of_range_command_line_override_is_a_clear_error() {
+    let dir = crate::util::tempdir();
+    let out = dir.path().join("out");
+    let case = crate::util::case_path("channel1-offcenter", "B3");
+    let o = crate::util::helisim(&["run", case.to_str().unwrap(), "--phases", "0", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("solver.phases") && err.contains("1 to 360") && err.contains("command-line"), "{err}");
+    assert!(!out.exists(), "nothing may be written");
+}
