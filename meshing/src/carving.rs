@@ -167,7 +167,6 @@ pub fn carve(
         }
     }
     // Remaining cuts: new vertices after all background vertices.
-    let n_background = points.len();
     let mut cut_id: HashMap<(u32, u32), u32> = HashMap::new();
     for &((u, v), t) in &cut_t {
         if crossing(&f, (u, v)) {
@@ -196,7 +195,6 @@ pub fn carve(
         }
         split(t, &s, &cut_id, &mut out);
     }
-    let _ = n_background;
     // Drop unused vertices, keeping the order.
     let mut new_id = vec![u32::MAX; points.len()];
     let mut kept = Vec::new();

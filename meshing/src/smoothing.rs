@@ -67,10 +67,15 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize) -> SmoothStats {
             star[v as usize].push(i as u32);
         }
     }
-    let count_bad = |m: &TetMesh| (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t) < target).count();
-    let mut stats = SmoothStats { bad_before: count_bad(m), ..Default::default() };
-    for _ in 0..passes {
-        let bad: Vec<usize> = (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t) < target).collect();
+    let find_bad =
+        |m: &TetMesh| -> Vec<usize> { (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t) < target).collect() };
+    let mut stats = SmoothStats::default();
+    let mut bad = find_bad(m);
+    stats.bad_before = bad.len();
+    for pass in 0..passes {
+        if pass > 0 {
+            bad = find_bad(m);
+        }
         if bad.is_empty() {
             break;
         }
@@ -83,7 +88,7 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize) -> SmoothStats {
             }
         }
     }
-    stats.bad_after = count_bad(m);
+    stats.bad_after = find_bad(m).len();
     stats
 }
 
@@ -172,10 +177,10 @@ fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
     best.1 != start
 }
 
-/// Spread the boundary curvature into the interior: the displacement of every node from its
-/// straight position (non-zero only at projected boundary mid-nodes) is relaxed by `iterations`
-/// Jacobi sweeps of neighbour averaging on the interior nodes of curved elements and their
-/// neighbours `layers` deep, with the boundary nodes held. A thin element under a strongly curved
+/// Spread the boundary curvature into the interior: the displacement of every mid-edge node from
+/// its edge midpoint (non-zero only at projected boundary mid-nodes) is relaxed by `iterations`
+/// Jacobi sweeps of neighbour averaging on the interior mid-edge nodes of curved elements and
+/// their neighbours `layers` deep, with the boundary nodes and all vertices held. A thin element under a strongly curved
 /// face then bends with it instead of inverting (the linear-elastic analogy of high-order
 /// meshing, in its simplest form). Returns the number of nodes moved.
 pub fn spread_curvature(m: &mut TetMesh, layers: usize, iterations: usize) -> usize {

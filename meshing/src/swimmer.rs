@@ -336,28 +336,29 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         let s = surf.all().into_iter().min_by(|&a, &b| surf.distance(a, c).total_cmp(&surf.distance(b, c))).unwrap();
         Surfaces::marker(s)
     };
-    let straight = std::sync::atomic::AtomicUsize::new(0);
+    // Edges left straight, keyed by their end points: `project` is called once per marker of an
+    // edge's faces, and a crease edge has two.
+    let straight = std::cell::RefCell::new(std::collections::HashSet::new());
     let project = |_: Marker, mid: [f64; 3], ends: [[f64; 3]; 2]| {
         let (a, b) = (surf.on(ends[0]), surf.on(ends[1]));
-        let common: Vec<Surface> = a.into_iter().filter(|s| b.contains(s)).collect();
+        let common: Vec<Surface> = a.iter().copied().filter(|s| b.contains(s)).collect();
         let mut p = mid;
         match common.len() {
             0 => {
                 // Across a tangent junction (rear face - fillet - cylinder - nose) the ends lie on
                 // neighbouring parts of one smooth surface: project onto the part nearest the
                 // midpoint.
-                let near = surf
-                    .on(ends[0])
-                    .into_iter()
-                    .chain(surf.on(ends[1]))
-                    .filter(|&s| Surfaces::marker(s) == markers::BODY)
+                let body = |s: &Surface| Surfaces::marker(*s) == markers::BODY;
+                let near = a
+                    .iter()
+                    .chain(&b)
+                    .copied()
+                    .filter(body)
                     .min_by(|&x, &y| surf.distance(x, mid).total_cmp(&surf.distance(y, mid)));
-                let same = surf.on(ends[0]).iter().any(|&s| Surfaces::marker(s) == markers::BODY)
-                    && surf.on(ends[1]).iter().any(|&s| Surfaces::marker(s) == markers::BODY);
                 match near {
-                    Some(s) if same => p = surf.project(s, p),
+                    Some(s) if a.iter().any(body) && b.iter().any(body) => p = surf.project(s, p),
                     _ => {
-                        straight.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        straight.borrow_mut().insert([ends[0], ends[1]].map(|e| e.map(f64::to_bits)));
                     }
                 }
             }
@@ -442,8 +443,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     mesh.check_jacobians()?;
 
     let quality = mesh.quality();
-    // Every mid-node is visited once per marker of its faces: count edges, not visits.
-    let straight_edges = straight.into_inner();
+    let straight_edges = straight.into_inner().len();
     let tail_edges = tail_edge_lengths(&mesh);
     let report = MeshReport {
         taylor_hood_dofs: 3 * quality.nodes + quality.vertices,
