@@ -2,14 +2,13 @@
 
     python3 docs/validation/offcenter_table.py sweep/results.jsonl cases/reference/comsol_channel1_offcenter.csv
 """
-import csv
-import json
+import os
 import sys
 
-rows = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]
-com = {}
-for r in csv.DictReader(open(sys.argv[2])):
-    com.setdefault(r["robot"], r)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from table import load  # noqa: E402
+
+rows, com = load(sys.argv[1], sys.argv[2])
 # COMSOL's off-centre table has U* and two columns X1, X2 whose labels are lost (both printed as "Q").
 print("| robot | phases | U* avg (min-max) helisim | U* avg (min-max) COMSOL | U diff | Omega* avg (min-max) helisim "
       "| -Q* avg (min-max) helisim | X1 avg (min-max) COMSOL | X2 avg COMSOL | Q diff vs X1 | wall time |")
