@@ -7,7 +7,6 @@ import json
 import sys
 
 
-
 def load(records, comsol):
     """helisim's JSON-lines records, and COMSOL's rows by robot (the first row of a robot)."""
     rows = [json.loads(line) for line in open(records) if line.strip()]
