@@ -544,6 +544,86 @@ impl Default for SolverSettings {
     }
 }
 
+/// How the ALE mesh moves the tail (`[ale] motion`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AleMotion {
+    /// The thesis' model: a straight reference cylinder deformed by the travelling wave.
+    Wave,
+    /// The whole mesh of a true helical tail turning with it (on the channel axis only).
+    RigidRotation,
+}
+
+/// `[ale]`: the transient ALE Navier–Stokes solver (`helisim ale`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AleSettings {
+    /// Mesh motion.
+    #[serde(default = "d_ale_motion")]
+    pub motion: AleMotion,
+    /// Time steps per tail revolution (`dt = 1 / steps`, in units of the tail period).
+    #[serde(default = "d_steps")]
+    pub steps_per_revolution: u32,
+    /// Tail revolutions to simulate from rest.
+    #[serde(default = "d_ale_revolutions")]
+    pub revolutions: f64,
+    /// Picard passes per step (1: the linearly implicit step with extrapolated convection).
+    #[serde(default = "d_picard")]
+    pub picard_iterations: u32,
+    /// Relative velocity change that ends the Picard passes.
+    #[serde(default = "d_picard_tol")]
+    pub picard_tolerance: f64,
+    /// Steps between VTK snapshots (0: only the last step).
+    #[serde(default)]
+    pub snapshot_every: u32,
+    /// Outer radius of the tail's y-z deformation envelope about the swimmer axis (default: the
+    /// distance to the nearest wall, `channel.radius - placement.offset`).
+    #[serde(default)]
+    pub outer_radius: Option<f64>,
+    /// Length beyond the tail's tip over which the deformation tapers to zero.
+    #[serde(default = "d_tip_box")]
+    pub tip_box: f64,
+}
+fn d_ale_motion() -> AleMotion {
+    AleMotion::Wave
+}
+fn d_steps() -> u32 {
+    16
+}
+fn d_ale_revolutions() -> f64 {
+    1.5
+}
+fn d_picard() -> u32 {
+    1
+}
+fn d_picard_tol() -> f64 {
+    1e-8
+}
+fn d_tip_box() -> f64 {
+    1.0
+}
+impl Default for AleSettings {
+    fn default() -> Self {
+        Self {
+            motion: d_ale_motion(),
+            steps_per_revolution: d_steps(),
+            revolutions: d_ale_revolutions(),
+            picard_iterations: d_picard(),
+            picard_tolerance: d_picard_tol(),
+            snapshot_every: 0,
+            outer_radius: None,
+            tip_box: d_tip_box(),
+        }
+    }
+}
+
+impl AleSettings {
+    /// The y-z envelope's outer radius for `case`.
+    pub fn outer_radius_of(&self, case: &Case) -> f64 {
+        self.outer_radius.unwrap_or(case.channel.radius - case.placement.offset)
+    }
+}
+
 /// `[output]`: what a CFD run writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -588,6 +668,9 @@ pub struct Case {
     /// CFD solver.
     #[serde(default)]
     pub solver: SolverSettings,
+    /// Transient ALE solver.
+    #[serde(default)]
+    pub ale: AleSettings,
     /// Output.
     #[serde(default)]
     pub output: OutputSettings,
@@ -757,6 +840,45 @@ impl Case {
         }
         if self.solver.phases == 0 || self.solver.phases > 360 {
             return Err(CaseError::range("solver.phases", self.solver.phases, "1 to 360"));
+        }
+        let ale = &self.ale;
+        if !(4..=100_000).contains(&ale.steps_per_revolution) {
+            return Err(CaseError::range("ale.steps_per_revolution", ale.steps_per_revolution, "4 to 100000"));
+        }
+        if !(ale.revolutions > 0.0 && ale.revolutions <= 1000.0) {
+            return Err(CaseError::range("ale.revolutions", ale.revolutions, "> 0 and <= 1000"));
+        }
+        if !(1..=50).contains(&ale.picard_iterations) {
+            return Err(CaseError::range("ale.picard_iterations", ale.picard_iterations, "1 to 50"));
+        }
+        if !(ale.picard_tolerance > 0.0 && ale.picard_tolerance < 1.0) {
+            return Err(CaseError::range("ale.picard_tolerance", ale.picard_tolerance, "> 0 and < 1"));
+        }
+        let wall = self.channel.radius - self.placement.offset;
+        let inner = self.tail.filament_radius + self.tail.amplitude;
+        let r = ale.outer_radius_of(self);
+        if !(r > inner && r <= wall) {
+            return Err(CaseError::range(
+                "ale.outer_radius",
+                r,
+                format!("> tail.amplitude + tail.filament_radius = {inner} and <= channel.radius - placement.offset = {wall}"),
+            ));
+        }
+        let nose = if self.body.nose == Nose::Hemisphere { self.body.radius } else { 0.0 };
+        let behind = 0.5 * self.channel.length - 0.5 * (self.body.cylinder_length + nose + self.tail.length);
+        if !(ale.tip_box > 0.0 && ale.tip_box < behind) {
+            return Err(CaseError::range(
+                "ale.tip_box",
+                ale.tip_box,
+                format!("> 0 and < {behind:.3} (the channel behind the tail)"),
+            ));
+        }
+        if ale.motion == AleMotion::RigidRotation && self.placement.offset != 0.0 {
+            return Err(CaseError::range(
+                "ale.motion",
+                "rigid-rotation",
+                "\"wave\" off the channel axis (a mesh turning about the swimmer axis would move the wall)",
+            ));
         }
         Ok(())
     }

@@ -57,6 +57,14 @@ fn thesis_case(name: &str, set: CaseSet, b_mm: f64, lambda_mm: f64, f_hz: f64, n
         rft: thesis_rft(channel),
         mesh: MeshSettings::default(),
         solver: SolverSettings::default(),
+        ale: crate::case::AleSettings {
+            motion: if set == CaseSet::Channel1Offcenter {
+                crate::case::AleMotion::Wave
+            } else {
+                crate::case::AleMotion::RigidRotation
+            },
+            ..Default::default()
+        },
         output: OutputSettings::default(),
     }
 }
@@ -221,6 +229,14 @@ pub fn render(case: &Case) -> String {
     s.push_str("[solver]\n");
     s.push_str(&format!("tail_model = {:?}   # rigid-helix | travelling-wave\n", kebab(&c.solver.tail_model)));
     s.push_str(&format!("phases = {}   # tail phases per revolution (off-center cases)\n\n", c.solver.phases));
+    let a = &c.ale;
+    s.push_str("[ale]   # transient ALE Navier-Stokes (`helisim ale`)\n");
+    s.push_str(&format!(
+        "motion = {:?}   # wave (thesis: straight cylinder deformed) | rigid-rotation (mesh turns with the tail; on the axis only; tail kinematics from solver.tail_model)\n",
+        kebab(&a.motion)
+    ));
+    s.push_str(&format!("steps_per_revolution = {}\n", a.steps_per_revolution));
+    s.push_str(&format!("revolutions = {}\n\n", toml_num(a.revolutions)));
     s.push_str("[output]\n");
     s.push_str(&format!("vtk = {}\n", c.output.vtk));
     s

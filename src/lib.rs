@@ -10,6 +10,7 @@
 //! - [`compare`] and [`plot`]: side-by-side tables and SVG plots;
 //! - [`atomic`]: writing files without leaving half-written results.
 
+pub mod ale;
 pub mod atomic;
 pub mod case;
 pub mod catalogue;

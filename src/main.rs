@@ -134,6 +134,53 @@ enum Command {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Transient ALE Navier-Stokes: the thesis' CFD method, from rest over `ale.revolutions`.
+    ///
+    /// Meshes the reference geometry (the thesis' straight tail cylinder for `ale.motion = wave`,
+    /// the true helix for `rigid-rotation`), moves it with the prescribed mesh motion, and steps
+    /// Navier-Stokes (BDF2, mu* = 1/Re from the case's fluid and frequency) with the swimmer's
+    /// forward speed U and body rate Omega solved implicitly at every step. Prints a progress
+    /// line per step (U*, Omega*, Q*, mesh quality); writes DIR/series.csv (every step),
+    /// DIR/result.json (min / max / average over the last revolution, cost), DIR/checkpoint.json
+    /// (every revolution; --restart continues from it) and, with `output.vtk`, VTK snapshots
+    /// DIR/snapshots/*.vtu every `ale.snapshot_every` steps (and the last) with DIR/flow.pvd for
+    /// ParaView.
+    Ale {
+        /// Case file.
+        case: PathBuf,
+        /// Output folder.
+        #[arg(long, short = 'o', default_value = "results-ale")]
+        out: PathBuf,
+        /// Override `mesh.preset`.
+        #[arg(long, value_enum)]
+        preset: Option<PresetArg>,
+        /// Override `ale.motion`.
+        #[arg(long, value_enum)]
+        motion: Option<AleMotionArg>,
+        /// Override `solver.tail_model` (with `--motion rigid-rotation`: the true helix or the
+        /// thesis' wave-displaced cylinder; `wave` is always the travelling wave).
+        #[arg(long, value_enum)]
+        tail_model: Option<TailModelArg>,
+        /// Override `ale.steps_per_revolution`.
+        #[arg(long)]
+        steps_per_revolution: Option<u32>,
+        /// Override `ale.revolutions`.
+        #[arg(long)]
+        revolutions: Option<f64>,
+        /// Override `ale.snapshot_every`.
+        #[arg(long)]
+        snapshot_every: Option<u32>,
+        /// Also solve the quasi-steady Stokes mobility of the same tail model on the initial
+        /// mesh (the Re -> 0 limit) and report the difference.
+        #[arg(long)]
+        quasi_steady: bool,
+        /// Continue from DIR/checkpoint.json.
+        #[arg(long)]
+        restart: bool,
+        /// Print the result record as one JSON line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate case files without running anything.
     Check {
         /// Case files or folders.
@@ -178,6 +225,12 @@ enum PresetArg {
     Coarse,
     Standard,
     Fine,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AleMotionArg {
+    Wave,
+    RigidRotation,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -442,6 +495,44 @@ fn run(cli: Cli) -> Result<()> {
             }
             sweep(&cases, &out)
         }
+        Command::Ale {
+            case,
+            out,
+            preset,
+            motion,
+            tail_model,
+            steps_per_revolution,
+            revolutions,
+            snapshot_every,
+            quasi_steady,
+            restart,
+            json,
+        } => {
+            let (path, mut case) = load_cases(&[case])?.remove(0);
+            if let Some(t) = tail_model {
+                case.solver.tail_model = tail_model_of(t);
+            }
+            if let Some(p) = preset {
+                case.mesh.preset = preset_of(p);
+            }
+            if let Some(m) = motion {
+                case.ale.motion = match m {
+                    AleMotionArg::Wave => helisim::case::AleMotion::Wave,
+                    AleMotionArg::RigidRotation => helisim::case::AleMotion::RigidRotation,
+                };
+            }
+            if let Some(n) = steps_per_revolution {
+                case.ale.steps_per_revolution = n;
+            }
+            if let Some(r) = revolutions {
+                case.ale.revolutions = r;
+            }
+            if let Some(n) = snapshot_every {
+                case.ale.snapshot_every = n;
+            }
+            case.validate().map_err(|e| e.with_path(&format!("{} with command-line overrides", path.display())))?;
+            ale_case(&case, &out, quasi_steady, restart, json)
+        }
         Command::Check { inputs } => {
             let cases = load_cases(&inputs)?;
             writeln!(so, "{} case files are valid", cases.len())?;
@@ -647,6 +738,160 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         ),
     }
     Ok(rec)
+}
+
+/// `helisim ale`: one transient run with progress, series, snapshots and checkpoints.
+fn ale_case(case: &helisim::case::Case, out: &Path, quasi_steady: bool, restart: bool, json: bool) -> Result<()> {
+    use helisim::ale::output::{write_series, Checkpoint, Snapshots};
+    use helisim::ale::swimmer::{last_revolution, AleCase};
+    use std::io::IsTerminal;
+    let t0 = std::time::Instant::now();
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    eprintln!("meshing {} ({:?} reference, {:?} preset) ...", case.case.name, case.ale.motion, case.mesh.preset);
+    let run = AleCase::new(case)?;
+    let q = &run.report.quality;
+    let dofs = helisim::fem::TaylorHood::new(&run.mesh).len();
+    eprintln!(
+        "      {} tetrahedra, {} Taylor-Hood DOFs, dihedral {:.1}-{:.1} deg, {:.1} s; mu* = 1/Re = {:.4}, dt = 1/{}, {} steps",
+        q.tets, dofs, q.min_dihedral, q.max_dihedral, run.report.seconds, run.settings.mu, run.steps_per_revolution, run.total_steps
+    );
+    let checkpoint_path = out.join("checkpoint.json");
+    let resumed = if restart {
+        let c = Checkpoint::load(&checkpoint_path)?;
+        if c.case != case.case.name || c.steps_per_revolution != run.steps_per_revolution || c.dofs != dofs {
+            anyhow::bail!(
+                "{} belongs to another run (case {}, {} steps per revolution, {} DOFs; this one: {}, {}, {})",
+                checkpoint_path.display(),
+                c.case,
+                c.steps_per_revolution,
+                c.dofs,
+                case.case.name,
+                run.steps_per_revolution,
+                dofs
+            );
+        }
+        eprintln!("      restarting from step {} (t = {:.4})", c.state.step, c.state.t);
+        Some((c.state, c.samples))
+    } else {
+        None
+    };
+    let start_step = resumed.as_ref().map_or(0, |(s, _)| s.step);
+    let mut snapshots = Snapshots::resume(out, start_step, run.settings.dt);
+    let tty = std::io::stderr().is_terminal();
+    let every = case.ale.snapshot_every as usize;
+    let steps_per_rev = run.steps_per_revolution;
+    let total = run.total_steps;
+    let vtk = case.output.vtk;
+    let name = case.case.name.clone();
+    let samples = run.run(resumed, |flow, s, all| {
+        let done = s.step - start_step;
+        let eta = t0.elapsed().as_secs_f64() / done as f64 * (total - s.step) as f64;
+        let line = format!(
+            "step {:>5}/{total} t = {:.4}  U* = {:+.5e}  Omega* = {:+.5}  Q* = {:+.4e}  min dihedral {:.1}  GMRES {:>3}{}  {:.1} s/step, ~{:.0} s to go",
+            s.step, s.t, s.u_star, s.omega_star, s.q_star, s.min_dihedral, s.gmres_iterations,
+            if s.refactorised { " (refactorised)" } else { "" }, s.seconds, eta
+        );
+        if tty {
+            eprint!("\r{line}\x1b[K");
+        } else {
+            eprintln!("{line}");
+        }
+        write_series(&out.join("series.csv"), all)?;
+        let last = s.step == total;
+        if vtk && ((every > 0 && s.step % every == 0) || last) {
+            snapshots.write(flow, s.step, s.u_star)?;
+        }
+        if s.step % steps_per_rev == 0 || last {
+            Checkpoint { case: name.clone(), steps_per_revolution: steps_per_rev, dofs, state: flow.state.clone(), samples: all.to_vec() }
+                .save(&checkpoint_path)?;
+        }
+        Ok(())
+    })?;
+    if tty {
+        eprintln!();
+    }
+    let summary = last_revolution(&samples, steps_per_rev);
+    let reference = if quasi_steady {
+        eprintln!("quasi-steady Stokes mobility on the initial mesh ...");
+        Some(run.quasi_steady()?)
+    } else {
+        None
+    };
+    let (u, w, qq) = match &summary {
+        Some(s) => (s.u_star.avg, s.omega_star.avg, s.q_star.avg),
+        None => {
+            let l = samples.last().expect("at least one step");
+            (l.u_star, l.omega_star, l.q_star)
+        }
+    };
+    let f = case.fluid.frequency;
+    let d = case.fluid.length_unit;
+    let step_seconds: Vec<f64> = samples.iter().map(|s| s.seconds).collect();
+    let mut rec = record::ResultRecord {
+        case: case.case.name.clone(),
+        set: case.case.set.as_str().to_string(),
+        model: helisim::ale::swimmer::model_label(case).into(),
+        f_hz: f,
+        amplitude_mm: case.tail.amplitude * d * 1e3,
+        wavelength_mm: case.tail.wavelength * d * 1e3,
+        u_m_s: u * f * d,
+        omega_hz: w * f / (2.0 * std::f64::consts::PI),
+        u_star: u,
+        omega_star: w,
+        q_star: Some(qq),
+        cn: None,
+        ct: None,
+        u_over_v: u / record::wave_speed(1.0, case.tail.amplitude, case.tail.wavelength),
+        extra: serde_json::Map::new(),
+    };
+    let worst_dihedral = samples.iter().map(|s| s.min_dihedral).fold(f64::INFINITY, f64::min);
+    let worst_jacobian = samples.iter().map(|s| s.min_jacobian).fold(f64::INFINITY, f64::min);
+    let extra = serde_json::json!({
+        "last_revolution": summary, "Re": 1.0 / run.settings.mu,
+        "steps_per_revolution": steps_per_rev, "steps": samples.len(), "revolutions": samples.len() as f64 / steps_per_rev as f64,
+        "factorisations_this_run": samples.iter().filter(|s| s.refactorised).count(),
+        "gmres_iterations_total": samples.iter().map(|s| s.gmres_iterations).sum::<usize>(),
+        "seconds_per_step_mean": step_seconds.iter().sum::<f64>() / step_seconds.len() as f64,
+        "tets": q.tets, "dofs": dofs, "mesh_seconds": run.report.seconds,
+        "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak_rss_mb(),
+        "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
+        "reference_min_dihedral_deg": q.min_dihedral,
+        "deformed_min_dihedral_deg": worst_dihedral, "deformed_min_jacobian": worst_jacobian,
+        "quasi_steady": reference.as_ref().map(|r| serde_json::json!({"U_star": r.u_star, "Omega_star": r.omega_star, "Q_star": r.q_star})),
+    });
+    if let serde_json::Value::Object(m) = extra {
+        rec.extra = m;
+    }
+    let line = serde_json::to_string(&rec)?;
+    atomic::write(&out.join("result.json"), format!("{line}\n").as_bytes())?;
+    if json {
+        println!("{line}");
+    } else {
+        match &summary {
+            Some(s) => println!(
+                "{}: last revolution U* = {:.5e} [{:.5e}, {:.5e}], Omega* = {:.5} [{:.5}, {:.5}], Q* = {:.4e} [{:.4e}, {:.4e}]",
+                rec.case, s.u_star.avg, s.u_star.min, s.u_star.max, s.omega_star.avg, s.omega_star.min, s.omega_star.max,
+                s.q_star.avg, s.q_star.min, s.q_star.max
+            ),
+            None => println!("{}: after {} steps (less than a revolution) U* = {u:.5e}, Omega* = {w:.5}, Q* = {qq:.4e}", rec.case, samples.len()),
+        }
+        if let Some(r) = &reference {
+            println!(
+                "   quasi-steady on the initial mesh: U* = {:.5e} ({:+.2} %), Omega* = {:.5} ({:+.2} %), Q* = {:.4e}",
+                r.u_star,
+                100.0 * (u / r.u_star - 1.0),
+                r.omega_star,
+                100.0 * (w / r.omega_star - 1.0),
+                r.q_star
+            );
+        }
+        println!(
+            "   {} tets, {} DOFs, {} steps, {:.1} s per step, {:.0} s total, peak {:.0} MB; deformed mesh min dihedral {:.1} deg, min Jacobian ratio {:.3}",
+            q.tets, dofs, samples.len(), rec.extra["seconds_per_step_mean"].as_f64().unwrap_or(0.0), t0.elapsed().as_secs_f64(),
+            peak_rss_mb(), worst_dihedral, worst_jacobian
+        );
+    }
+    Ok(())
 }
 
 /// What `run_case` prints on success.

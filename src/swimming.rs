@@ -184,7 +184,8 @@ pub fn vorticity(mesh: &TetMesh, velocity: &[f64]) -> Vec<f64> {
     out
 }
 
-fn nodal_flow(mesh: &TetMesh, th: &crate::fem::taylor_hood::TaylorHood, values: &[f64]) -> NodalFlow {
+/// The nodal velocity and pressure of a Taylor–Hood DOF vector.
+pub fn nodal_flow(mesh: &TetMesh, th: &crate::fem::taylor_hood::TaylorHood, values: &[f64]) -> NodalFlow {
     let n = mesh.points.len();
     let velocity = (0..n).flat_map(|i| (0..3).map(move |c| (i, c))).map(|(i, c)| values[th.u(i as u32, c)]).collect();
     let mut pressure = vec![0.0; n];

@@ -98,3 +98,23 @@ fn body_wider_than_the_channel_is_rejected() {
     let text = MINIMAL_CASE.replace("radius = 1.8", "radius = 0.7");
     assert_one_line_naming(&error_of(&text), &["body.radius", "0.79", "< channel.radius"]);
 }
+
+#[test]
+fn out_of_range_ale_settings_name_the_field_and_the_range() {
+    let with = |section: &str| format!("{MINIMAL_CASE}\n[ale]\n{section}\n");
+    let c = Case::from_toml_str(&with(""), "min").unwrap();
+    assert_eq!((c.ale.steps_per_revolution, c.ale.revolutions), (16, 1.5));
+    assert_eq!(c.ale.outer_radius_of(&c), c.channel.radius);
+    for (section, field, range) in [
+        ("steps_per_revolution = 2", "ale.steps_per_revolution", "4 to 100000"),
+        ("revolutions = 0", "ale.revolutions", "> 0"),
+        ("picard_iterations = 0", "ale.picard_iterations", "1 to 50"),
+        ("outer_radius = 0.1", "ale.outer_radius", "> tail.amplitude + tail.filament_radius"),
+        ("tip_box = 30", "ale.tip_box", "the channel behind the tail"),
+    ] {
+        let e = error_of(&with(section));
+        assert_one_line_naming(&e, &[field, range]);
+    }
+    let off = format!("{}\n[placement]\noffset = 0.4\n", with("motion = \"rigid-rotation\""));
+    assert_one_line_naming(&error_of(&off), &["ale.motion", "off the channel axis"]);
+}

@@ -157,3 +157,95 @@ fn out_of_range_command_line_override_is_a_clear_error() {
     assert!(err.contains("solver.phases") && err.contains("1 to 360") && err.contains("command-line"), "{err}");
     assert!(!out.exists(), "nothing may be written");
 }
+
+#[test]
+fn ale_writes_series_snapshots_and_a_checkpoint_and_restarts_from_it() {
+    // A short run of a centre case end to end (B3, rotating mesh, thesis' travelling wave,
+    // channel shortened to 16 to keep the mesh small), then a restart that continues it.
+    let dir = crate::util::tempdir();
+    let b3 = std::fs::read_to_string(crate::util::case_path("channel1-center", "B3")).unwrap();
+    let short = b3.replacen("length = 50", "length = 16", 1);
+    assert_ne!(short, b3);
+    let case = dir.path().join("B3.toml");
+    std::fs::write(&case, short).unwrap();
+    let out = dir.path().join("out");
+    let args = |revs: &str, restart: bool| {
+        let mut a = vec![
+            "ale".to_string(),
+            case.to_str().unwrap().into(),
+            "--preset".into(),
+            "coarse".into(),
+            "--motion".into(),
+            "rigid-rotation".into(),
+            "--tail-model".into(),
+            "travelling-wave".into(),
+            "--steps-per-revolution".into(),
+            "4".into(),
+            "--revolutions".into(),
+            revs.into(),
+            "--snapshot-every".into(),
+            "1".into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+            "--json".into(),
+        ];
+        if restart {
+            a.push("--restart".into());
+        }
+        a
+    };
+    let run = |a: Vec<String>| {
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = crate::util::helisim(&refs);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{err}");
+        let rec: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (rec, err)
+    };
+    let (rec, _) = run(args("0.5", false));
+    assert_eq!(rec["model"], "fem-ale-rotating-travelling-wave");
+    assert_eq!(rec["steps"], 2);
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    assert_eq!(series.lines().count(), 3, "{series}");
+    assert!(series.starts_with("step,t,x_sw,U_star,Omega_star,Q_star"));
+    let pvd = std::fs::read_to_string(out.join("flow.pvd")).unwrap();
+    assert!(pvd.contains("snapshots/flow_00001.vtu") && pvd.contains("snapshots/flow_00002.vtu"), "{pvd}");
+    assert!(out.join("snapshots/flow_00002.vtu").exists() && out.join("checkpoint.json").exists());
+    let u2 = rec["U_star"].as_f64().unwrap();
+    assert!(u2 > 0.0 && rec["Omega_star"].as_f64().unwrap() > 0.0, "{rec}");
+    // Continue to one revolution: steps 3 and 4 only.
+    let (rec, err) = run(args("1", true));
+    assert!(err.contains("restarting from step 2"), "{err}");
+    assert_eq!(rec["steps"], 4);
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    assert_eq!(series.lines().count(), 5);
+    let pvd = std::fs::read_to_string(out.join("flow.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 4, "{pvd}");
+    assert!(rec["last_revolution"]["U_star"]["avg"].as_f64().unwrap() > 0.0);
+    // A checkpoint of another run is refused.
+    let mut other = args("1", true);
+    other[9] = "8".into();
+    let refs: Vec<&str> = other.iter().map(String::as_str).collect();
+    let o = crate::util::helisim(&refs);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("belongs to another run"));
+}
+
+#[test]
+fn ale_rejects_a_rotating_mesh_off_the_axis() {
+    let dir = crate::util::tempdir();
+    let out = dir.path().join("out");
+    let case = crate::util::case_path("channel1-offcenter", "B3");
+    let o = crate::util::helisim(&[
+        "ale",
+        case.to_str().unwrap(),
+        "--motion",
+        "rigid-rotation",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("ale.motion") && err.contains("off the channel axis"), "{err}");
+    assert!(!out.exists());
+}

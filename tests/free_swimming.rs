@@ -62,7 +62,8 @@ fn vorticity_of_a_rigid_rotation_is_twice_the_rate() {
     // u = w e_x x x on a curved swimmer mesh: P2 holds it exactly, its curl is (2 w, 0, 0).
     let c = load("channel1-center", "B3");
     let (m, _) =
-        swimmer_mesh(&domain(&c), &MeshSizes { tail: 0.12, body: 0.45, wall: 1.0, far: 1.0, grading: 0.8 }).unwrap();
+        swimmer_mesh(&domain(&c), &MeshSizes { tail: 0.12, body: 0.45, wall: 1.0, far: 1.0, grading: 0.8, root: 0.12 })
+            .unwrap();
     let w = 0.7;
     let u: Vec<f64> = m.points.iter().flat_map(|p| [0.0, -w * p[2], w * p[1]]).collect();
     let curl = helisim::swimming::vorticity(&m, &u);

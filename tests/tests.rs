@@ -2,6 +2,8 @@
 
 mod util;
 
+mod ale_swimmer;
+mod ale_verification;
 mod case_files;
 mod cli;
 mod fem_mobility;

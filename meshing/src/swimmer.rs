@@ -38,6 +38,9 @@ pub struct MeshSizes {
     pub far: f64,
     /// Growth of the size with the distance from a surface.
     pub grading: f64,
+    /// At the tail's root (the centre of the body's rear face); `tail` unless a motion needs
+    /// the root finer (the thesis' ALE ramp rises over `1/C = 0.05`).
+    pub root: f64,
 }
 
 /// Named size sets; `coarse` and `fine` are `standard` scaled by 1.5 and 1/1.5 (all sizes but the
@@ -58,7 +61,7 @@ pub const PRESET_RATIO: f64 = 1.5;
 impl MeshSizes {
     /// Sizes of a preset.
     pub fn preset(p: Preset) -> Self {
-        let standard = MeshSizes { tail: 0.065, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8 };
+        let standard = MeshSizes { tail: 0.065, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.065 };
         let scale = match p {
             Preset::Coarse => PRESET_RATIO,
             Preset::Standard => 1.0,
@@ -70,11 +73,14 @@ impl MeshSizes {
             wall: (standard.wall * scale).min(standard.far),
             far: standard.far,
             grading: standard.grading,
+            root: standard.root * scale,
         }
     }
 
     fn check(&self) -> Result<(), MeshError> {
-        let ok = [self.tail, self.body, self.wall, self.far, self.grading].iter().all(|&v| v.is_finite() && v > 0.0);
+        let ok = [self.tail, self.body, self.wall, self.far, self.grading, self.root]
+            .iter()
+            .all(|&v| v.is_finite() && v > 0.0);
         if ok && self.tail <= self.far && self.body <= self.far && self.wall <= self.far {
             Ok(())
         } else {
@@ -295,6 +301,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             .min(sizes.body + g * db)
             .min(sizes.wall + g * dw)
             .min(0.4 * sizes.body + g * d_rim)
+            .min(sizes.root + g * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
             .min(sizes.far)
     };
     let background = graded_grid([&xs, &ys, &zs], size, 40);

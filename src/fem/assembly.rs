@@ -42,6 +42,13 @@ impl CscMatrix {
         }
     }
 
+    /// `y = A^T x`.
+    pub fn mul_transpose(&self, x: &[f64], y: &mut [f64]) {
+        for (j, yj) in y.iter_mut().enumerate().take(self.n) {
+            *yj = (self.col_ptr[j]..self.col_ptr[j + 1]).map(|k| self.values[k] * x[self.row_idx[k]]).sum();
+        }
+    }
+
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()

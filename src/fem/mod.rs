@@ -9,6 +9,7 @@
 
 pub mod assembly;
 pub mod element;
+pub mod krylov;
 pub mod mobility;
 pub mod ordering;
 pub mod solver;

@@ -123,7 +123,9 @@ impl Ldlt {
         Ok(())
     }
 
-    fn apply_inverse(&self, rhs: &mut [f64]) {
+    /// Replace `rhs` by `L^{-T} D^{-1} L^{-1} rhs` (one application of the factorisation, no
+    /// refinement).
+    pub fn apply_inverse(&self, rhs: &mut [f64]) {
         let n = rhs.len();
         let ldlt = LdltRef::<'_, usize, f64>::new(&self.symbolic, &self.l_values);
         let par = Par::rayon(0);
@@ -162,83 +164,13 @@ impl Ldlt {
         }
         // The fixed point converges linearly and stalls where the regularised factorisation is far
         // from `a` (poorly shaped elements); GMRES preconditioned by it does not.
-        let (rn, iterations) = self.gmres(a, b, &mut x, 1e-12, 300);
-        stats = SolveStats { residual: rn, refinements: stats.refinements + iterations };
+        let out = super::krylov::gmres(|v, y| a.mul(v, y), |v| self.apply_inverse(v), b, &mut x, 1e-12, 300, 30);
+        stats = SolveStats { residual: out.residual, refinements: stats.refinements + out.iterations };
+        let rn = out.residual;
         if rn < 1e-9 {
             Ok((x, stats))
         } else {
             Err(SolverError::NotConverged(rn))
-        }
-    }
-
-    /// Restarted GMRES(30) with right preconditioning by the factorisation, from `x`; returns the
-    /// final relative residual and the iterations (one preconditioner solve each).
-    fn gmres(&self, a: &CscMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> (f64, usize) {
-        let n = b.len();
-        let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
-        let bn = dot(b, b).sqrt();
-        let restart = 30;
-        let mut total = 0;
-        let mut r = vec![0.0; n];
-        loop {
-            a.mul(x, &mut r);
-            for (ri, bi) in r.iter_mut().zip(b) {
-                *ri = bi - *ri;
-            }
-            let beta = dot(&r, &r).sqrt();
-            if beta / bn < tol || total >= max_iter {
-                return (beta / bn, total);
-            }
-            let mut v: Vec<Vec<f64>> = vec![r.iter().map(|ri| ri / beta).collect()];
-            let mut z: Vec<Vec<f64>> = Vec::new();
-            let mut h = vec![vec![0.0; restart]; restart + 1];
-            let (mut cs, mut sn) = (vec![0.0; restart], vec![0.0; restart]);
-            let mut g = vec![0.0; restart + 1];
-            g[0] = beta;
-            let mut k = 0;
-            while k < restart && total < max_iter {
-                let mut zk = v[k].clone();
-                self.apply_inverse(&mut zk);
-                let mut w = vec![0.0; n];
-                a.mul(&zk, &mut w);
-                z.push(zk);
-                for (i, vi) in v.iter().enumerate() {
-                    h[i][k] = dot(&w, vi);
-                    for (wj, vj) in w.iter_mut().zip(vi) {
-                        *wj -= h[i][k] * vj;
-                    }
-                }
-                h[k + 1][k] = dot(&w, &w).sqrt();
-                for i in 0..k {
-                    let t = cs[i] * h[i][k] + sn[i] * h[i + 1][k];
-                    h[i + 1][k] = -sn[i] * h[i][k] + cs[i] * h[i + 1][k];
-                    h[i][k] = t;
-                }
-                let d = h[k][k].hypot(h[k + 1][k]);
-                cs[k] = h[k][k] / d;
-                sn[k] = h[k + 1][k] / d;
-                h[k][k] = d;
-                g[k + 1] = -sn[k] * g[k];
-                g[k] *= cs[k];
-                let wn = h[k + 1][k];
-                k += 1;
-                total += 1;
-                if g[k].abs() / bn < tol || wn == 0.0 {
-                    break;
-                }
-                v.push(w.iter().map(|wi| wi / wn).collect());
-            }
-            // Back substitution and update x += Z y.
-            let mut y = vec![0.0; k];
-            for i in (0..k).rev() {
-                let s: f64 = (i + 1..k).map(|j| h[i][j] * y[j]).sum();
-                y[i] = (g[i] - s) / h[i][i];
-            }
-            for (j, yj) in y.iter().enumerate() {
-                for (xi, zi) in x.iter_mut().zip(&z[j]) {
-                    *xi += yj * zi;
-                }
-            }
         }
     }
 }

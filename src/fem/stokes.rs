@@ -81,14 +81,14 @@ pub struct Loads<'a> {
 
 /// Quadrature point on a boundary face: reference point in the tetrahedron, physical point,
 /// unit normal out of the fluid, and weight times the surface element.
-struct FacePoint {
-    xi: V3,
-    x: V3,
-    n: V3,
-    w: f64,
+pub(crate) struct FacePoint {
+    pub(crate) xi: V3,
+    pub(crate) x: V3,
+    pub(crate) n: V3,
+    pub(crate) w: f64,
 }
 
-fn face_points(mesh: &TetMesh, f: &BoundaryFace, rule: &meshing::quadrature::Rule<2>) -> Vec<FacePoint> {
+pub(crate) fn face_points(mesh: &TetMesh, f: &BoundaryFace, rule: &meshing::quadrature::Rule<2>) -> Vec<FacePoint> {
     let x = mesh.tet_points(f.tet as usize);
     let [a, b, c] = TET_FACES[f.local as usize];
     let (ra, rb, rc) = (p2::REF_VERTICES[a], p2::REF_VERTICES[b], p2::REF_VERTICES[c]);
@@ -375,17 +375,7 @@ impl<'m> Stokes<'m> {
 
     /// Flux `int u . n` over the faces of marker `m` (`n` out of the fluid).
     pub fn flux(&self, sol: &StokesSolution, m: Marker) -> f64 {
-        let rule = tri_gm(2);
-        let mut q_total = 0.0;
-        for face in self.mesh.faces.iter().filter(|f| f.marker == m) {
-            let tet = &self.mesh.tets[face.tet as usize];
-            for q in face_points(self.mesh, face, &rule) {
-                let n = shape(q.xi);
-                let u: V3 = std::array::from_fn(|c| (0..10).map(|a| n[a] * sol.values[self.th.u(tet[a], c)]).sum());
-                q_total += q.w * dot(u, q.n);
-            }
-        }
-        q_total
+        boundary_flux(self.mesh, &sol.values, m)
     }
 
     /// Flow rate through the cross-section at `x = c`, in weak form: with a smooth step `phi(x)`
@@ -472,8 +462,25 @@ impl<'m> Stokes<'m> {
     }
 }
 
+/// Flux `int u . n` of the velocity in `values` (the [`TaylorHood`] layout) over the faces of
+/// marker `m` of `mesh` (`n` out of the fluid).
+pub fn boundary_flux(mesh: &TetMesh, values: &[f64], m: Marker) -> f64 {
+    let th = TaylorHood::new(mesh);
+    let rule = tri_gm(2);
+    let mut q_total = 0.0;
+    for face in mesh.faces.iter().filter(|f| f.marker == m) {
+        let tet = &mesh.tets[face.tet as usize];
+        for q in face_points(mesh, face, &rule) {
+            let n = shape(q.xi);
+            let u: V3 = std::array::from_fn(|c| (0..10).map(|a| n[a] * values[th.u(tet[a], c)]).sum());
+            q_total += q.w * dot(u, q.n);
+        }
+    }
+    q_total
+}
+
 /// The free-free block of `a` and, for each of its entries, its position in `a.values`.
-fn restrict(a: &CscMatrix, free: &[usize], free_index: &[usize]) -> (CscMatrix, Vec<usize>) {
+pub(crate) fn restrict(a: &CscMatrix, free: &[usize], free_index: &[usize]) -> (CscMatrix, Vec<usize>) {
     let mut col_ptr = Vec::with_capacity(free.len() + 1);
     let mut row_idx = Vec::new();
     let mut take = Vec::new();
