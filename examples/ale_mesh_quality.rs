@@ -2,7 +2,8 @@
 //! mesh (straight tail, coarse preset) moved by the exact motion at 16 phases; prints the
 //! smallest dihedral angle and curved Jacobian ratio and the number of inverted elements.
 //!
-//! `cargo run --release --example ale_mesh_quality -- cases/channel1-center/*.toml`
+//! `cargo run --release --example ale_mesh_quality -- cases/channel1-center/*.toml`; with
+//! `HISTORY=file.csv` also writes `t, min dihedral, min Jacobian ratio` of the last case per phase.
 
 use helisim::ale::swimmer::AleCase;
 use helisim::ale::transient::deformed_quality;
@@ -27,6 +28,7 @@ fn main() {
             }
         };
         let (mut ratio, mut at, mut inverted, mut dihedral) = (f64::INFINITY, 0.0, 0, 180.0f64);
+        let mut history = String::from("t,min_dihedral_deg,min_jacobian,inverted\n");
         for k in 0..16 {
             let t = k as f64 / 16.0;
             let mut m = run.mesh.clone();
@@ -41,6 +43,7 @@ fn main() {
                     tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 || m.jacobian_ratios(t) <= 0.0
                 })
                 .count();
+            history.push_str(&format!("{t},{d:.4},{r:.4},{bad}\n"));
             if r < ratio {
                 (ratio, at) = (r, t);
             }
@@ -53,5 +56,8 @@ fn main() {
             case.case.name,
             run.mesh.tets.len(),
         );
+        if let Ok(path) = std::env::var("HISTORY") {
+            std::fs::write(path, &history).expect("history file");
+        }
     }
 }

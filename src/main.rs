@@ -811,11 +811,18 @@ fn ale_case(case: &helisim::case::Case, out: &Path, quasi_steady: bool, restart:
         eprintln!();
     }
     let summary = last_revolution(&samples, steps_per_rev);
-    let reference = if quasi_steady {
+    // The reference is an extra: its failure is reported in the record, the run's results stand.
+    let (reference, reference_error) = if quasi_steady {
         eprintln!("quasi-steady Stokes mobility on the initial mesh ...");
-        Some(run.quasi_steady()?)
+        match run.quasi_steady() {
+            Ok(r) => (Some(r), None),
+            Err(e) => {
+                eprintln!("   quasi-steady reference failed: {e}");
+                (None, Some(e.to_string()))
+            }
+        }
     } else {
-        None
+        (None, None)
     };
     let (u, w, qq) = match &summary {
         Some(s) => (s.u_star.avg, s.omega_star.avg, s.q_star.avg),
@@ -858,6 +865,7 @@ fn ale_case(case: &helisim::case::Case, out: &Path, quasi_steady: bool, restart:
         "reference_min_dihedral_deg": q.min_dihedral,
         "deformed_min_dihedral_deg": worst_dihedral, "deformed_min_jacobian": worst_jacobian,
         "quasi_steady": reference.as_ref().map(|r| serde_json::json!({"U_star": r.u_star, "Omega_star": r.omega_star, "Q_star": r.q_star})),
+        "quasi_steady_error": reference_error,
     });
     if let serde_json::Value::Object(m) = extra {
         rec.extra = m;

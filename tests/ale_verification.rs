@@ -133,17 +133,20 @@ fn accelerating_uniform_flow_is_exact_on_a_still_mesh() {
     assert!(worst < 1e-11, "uniform flow drifted by {worst:.3e}");
 }
 
+/// The lid (marker INLET, `z = 1`) slides at `sin(2 pi t)` with a bubble profile.
+fn lid(p: &BoundaryPoint) -> V3 {
+    if p.marker == markers::INLET {
+        let x = p.position;
+        [(2.0 * PI * p.t).sin() * 16.0 * x[0] * (1.0 - x[0]) * x[1] * (1.0 - x[1]), 0.0, 0.0]
+    } else {
+        [0.0; 3]
+    }
+}
+
 /// The velocity at `t = 0.4` of a lid-driven box (lid speed `sin 2 pi t`) on the wobbling mesh.
 fn lid_driven(dt: f64, scheme: Scheme) -> Vec<f64> {
     let mesh = unit_box(2, true);
-    let bc = |p: &BoundaryPoint| {
-        if p.marker == markers::INLET {
-            let x = p.position;
-            [(2.0 * PI * p.t).sin() * 16.0 * x[0] * (1.0 - x[0]) * x[1] * (1.0 - x[1]), 0.0, 0.0]
-        } else {
-            [0.0; 3]
-        }
-    };
+    let bc = lid;
     let mut s = AleSettings::new(0.05, 1.0, dt);
     s.scheme = scheme;
     s.pin_pressure = true;
@@ -211,14 +214,7 @@ fn a_free_neutrally_buoyant_sphere_moves_with_a_translating_tube() {
 #[test]
 fn a_restart_from_a_saved_state_continues_the_same_run() {
     let mesh = unit_box(2, true);
-    let bc = |p: &BoundaryPoint| {
-        if p.marker == markers::INLET {
-            let x = p.position;
-            [(2.0 * PI * p.t).sin() * 16.0 * x[0] * (1.0 - x[0]) * x[1] * (1.0 - x[1]), 0.0, 0.0]
-        } else {
-            [0.0; 3]
-        }
-    };
+    let bc = lid;
     let mut s = AleSettings::new(0.05, 1.0, 0.05);
     s.pin_pressure = true;
     s.gmres_tolerance = 1e-13;

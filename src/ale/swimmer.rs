@@ -206,10 +206,13 @@ impl Range {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RevolutionSummary {
     /// Forward speed.
+    #[serde(rename = "U_star")]
     pub u_star: Range,
     /// Body rate.
+    #[serde(rename = "Omega_star")]
     pub omega_star: Range,
     /// Flow rate.
+    #[serde(rename = "Q_star")]
     pub q_star: Range,
     /// The revolution's end time.
     pub t_end: f64,

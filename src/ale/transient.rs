@@ -38,7 +38,7 @@ use crate::fem::assembly::{stokes_pattern, CscMatrix};
 use crate::fem::krylov::gmres;
 use crate::fem::ordering::{expand_to_free_dofs, node_nested_dissection};
 use crate::fem::solver::{Ldlt, SolverError};
-use crate::fem::stokes::{boundary_flux, restrict};
+use crate::fem::stokes::{boundary_flux, restrict, DirichletDofs};
 use crate::fem::taylor_hood::TaylorHood;
 
 /// A prescribed motion of the mesh points (see [`super::motion::MeshMotion`]).
@@ -145,7 +145,8 @@ pub enum MidNodes {
 }
 
 impl AleSettings {
-    /// BDF2, one linearly implicit pass, GMRES to 1e-10, refactorisation after 12 iterations.
+    /// BDF2, one linearly implicit pass, GMRES to a relative residual of 1e-9 (U, Omega to about
+    /// 1e-8), refactorisation after 12 iterations.
     pub fn new(mu: f64, rho: f64, dt: f64) -> Self {
         Self {
             mu,
@@ -154,7 +155,7 @@ impl AleSettings {
             scheme: Scheme::Bdf2,
             picard_iterations: 1,
             picard_tolerance: 1e-8,
-            gmres_tolerance: 1e-10,
+            gmres_tolerance: 1e-9,
             refactor_iterations: 12,
             pin_pressure: false,
             mid_nodes: MidNodes::Exact,
@@ -392,34 +393,8 @@ impl<'a> AleFlow<'a> {
         settings: AleSettings,
     ) -> Result<Self, AleError> {
         let th = TaylorHood::new(reference);
-        let mut node_marker = vec![0 as Marker; th.nodes];
-        for f in &reference.faces {
-            if dirichlet.contains(&f.marker) {
-                for n in reference.face_global_nodes(f) {
-                    let m = &mut node_marker[n as usize];
-                    *m = (*m).max(f.marker);
-                }
-            }
-        }
-        let mut is_dirichlet = vec![false; th.len()];
-        for (n, &m) in node_marker.iter().enumerate() {
-            if m != 0 {
-                for c in 0..3 {
-                    is_dirichlet[th.u(n as u32, c)] = true;
-                }
-            }
-        }
-        if settings.pin_pressure {
-            is_dirichlet[th.p(0)] = true;
-        }
-        let mut free_index = vec![usize::MAX; th.len()];
-        let mut free = Vec::new();
-        for (i, &d) in is_dirichlet.iter().enumerate() {
-            if !d {
-                free_index[i] = free.len();
-                free.push(i);
-            }
-        }
+        let DirichletDofs { node_marker, free_index, free } =
+            DirichletDofs::new(reference, dirichlet, settings.pin_pressure);
         let sym = stokes_pattern(reference, &th);
         let full = sym.clone();
         let (sym_ff, take) = restrict(&sym, &free, &free_index);
@@ -539,7 +514,8 @@ impl<'a> AleFlow<'a> {
         let tol = self.settings.gmres_tolerance;
         let mut total = 0;
         for attempt in 0..2 {
-            let out = gmres(|v, y| self.full_ff.mul(v, y), |v| self.precondition(v), b, x, tol, 150, 50);
+            let budget = self.iteration_budget(*refactorised);
+            let out = gmres(|v, y| self.full_ff.mul(v, y), |v| self.precondition(v), b, x, tol, budget, 50);
             total += out.iterations;
             if out.residual <= tol {
                 self.after_solve(out.iterations, *refactorised);
@@ -807,7 +783,8 @@ impl<'a> AleFlow<'a> {
                 v[nf] = zu;
                 v[nf + 1] = zw;
             };
-            let out = gmres(apply, precondition, &b, &mut z, tol, 150, 50);
+            let budget = self.iteration_budget(*refactorised);
+            let out = gmres(apply, precondition, &b, &mut z, tol, budget, 50);
             total += out.iterations;
             if out.residual <= tol {
                 self.after_solve(out.iterations, *refactorised);
@@ -824,6 +801,16 @@ impl<'a> AleFlow<'a> {
             }
         }
         unreachable!("two attempts return")
+    }
+
+    /// GMRES iterations allowed: with a stale factorisation a few times what a fresh one needed
+    /// (beyond that refactorising is cheaper than iterating on), with a fresh one 300.
+    fn iteration_budget(&self, fresh: bool) -> usize {
+        if fresh || self.baseline_iterations == 0 {
+            300
+        } else {
+            (3 * self.baseline_iterations).max(40)
+        }
     }
 
     /// Refactorisation policy: a fresh factorisation's iteration count is the baseline; refactor

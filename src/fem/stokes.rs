@@ -159,34 +159,7 @@ impl<'m> Stokes<'m> {
         assemble_stokes(mesh, &th, mu, &rules, &mut full);
         let t_assembly = t0.elapsed().as_secs_f64();
 
-        let mut node_marker = vec![0 as Marker; th.nodes];
-        for f in &mesh.faces {
-            if dirichlet.contains(&f.marker) {
-                for n in mesh.face_global_nodes(f) {
-                    let m = &mut node_marker[n as usize];
-                    *m = (*m).max(f.marker);
-                }
-            }
-        }
-        let mut is_dirichlet = vec![false; th.len()];
-        for (n, &m) in node_marker.iter().enumerate() {
-            if m != 0 {
-                for c in 0..3 {
-                    is_dirichlet[th.u(n as u32, c)] = true;
-                }
-            }
-        }
-        if pin_pressure {
-            is_dirichlet[th.p(0)] = true;
-        }
-        let mut free_index = vec![usize::MAX; th.len()];
-        let mut free = Vec::new();
-        for (i, &d) in is_dirichlet.iter().enumerate() {
-            if !d {
-                free_index[i] = free.len();
-                free.push(i);
-            }
-        }
+        let DirichletDofs { node_marker, free_index, free } = DirichletDofs::new(mesh, dirichlet, pin_pressure);
         let (reduced, reduced_take) = restrict(&full, &free, &free_index);
         let signs: Vec<i8> = free.iter().map(|&i| if i < th.velocity_len() { 1 } else { -1 }).collect();
         let t1 = std::time::Instant::now();
@@ -477,6 +450,48 @@ pub fn boundary_flux(mesh: &TetMesh, values: &[f64], m: Marker) -> f64 {
         }
     }
     q_total
+}
+
+/// Which DOFs a set of Dirichlet markers fixes.
+pub(crate) struct DirichletDofs {
+    /// Marker owning each node on a Dirichlet boundary (0: free node; a node on several
+    /// Dirichlet markers gets the largest).
+    pub(crate) node_marker: Vec<Marker>,
+    /// Free DOF index of each DOF (`usize::MAX` for Dirichlet DOFs).
+    pub(crate) free_index: Vec<usize>,
+    /// The free DOFs in increasing order.
+    pub(crate) free: Vec<usize>,
+}
+
+impl DirichletDofs {
+    /// The velocity DOFs of every node on a face of a `dirichlet` marker, and with
+    /// `pin_pressure` the first pressure DOF.
+    pub(crate) fn new(mesh: &TetMesh, dirichlet: &[Marker], pin_pressure: bool) -> Self {
+        let th = TaylorHood::new(mesh);
+        let mut node_marker = vec![0 as Marker; th.nodes];
+        for f in mesh.faces.iter().filter(|f| dirichlet.contains(&f.marker)) {
+            for n in mesh.face_global_nodes(f) {
+                let m = &mut node_marker[n as usize];
+                *m = (*m).max(f.marker);
+            }
+        }
+        let mut is_dirichlet = vec![false; th.len()];
+        for (n, _) in node_marker.iter().enumerate().filter(|(_, &m)| m != 0) {
+            for c in 0..3 {
+                is_dirichlet[th.u(n as u32, c)] = true;
+            }
+        }
+        if pin_pressure {
+            is_dirichlet[th.p(0)] = true;
+        }
+        let mut free_index = vec![usize::MAX; th.len()];
+        let mut free = Vec::new();
+        for (i, _) in is_dirichlet.iter().enumerate().filter(|(_, &d)| !d) {
+            free_index[i] = free.len();
+            free.push(i);
+        }
+        Self { node_marker, free_index, free }
+    }
 }
 
 /// The free-free block of `a` and, for each of its entries, its position in `a.values`.
