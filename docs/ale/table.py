@@ -12,6 +12,8 @@ import sys
 
 
 def pct(a, b):
+    if a is None or b is None or b != b:
+        return "n/a"
     return f"{100 * (a - b) / b:+.1f} %"
 
 
@@ -27,7 +29,8 @@ def main():
         c = com.get(r["case"])
         qs = r.get("quasi_steady") or {}
         u, w, q = r["U_star"], r["Omega_star"], -r["Q_star"]
-        qu, qw, qq = qs.get("U_star"), qs.get("Omega_star"), -qs.get("Q_star", float("nan"))
+        qu, qw = qs.get("U_star"), qs.get("Omega_star")
+        qq = -qs["Q_star"] if "Q_star" in qs else None
         cu, cw, cq = (float(c["U_avg"]), float(c["W_avg"]), float(c["Q_avg"])) if c else (float("nan"),) * 3
         print(f"| {r['case']} | {u:.4e} | {pct(u, qu)} | {cu:.4e} | {pct(u, cu)} | {w:.4f} | {pct(w, qw)} | {cw:.4f} | {pct(w, cw)} "
               f"| {q:.3e} | {pct(q, qq)} | {cq:.3e} | {pct(q, cq)} | {r['tets']} | {r['dofs']} | {r['steps']} "
