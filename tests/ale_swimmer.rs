@@ -26,6 +26,9 @@ fn ale_without_inertia_is_the_quasi_steady_mobility_on_the_same_mesh() {
         let mut run = AleCase::new(&case).unwrap();
         // Stokes limit: no fluid or swimmer inertia; every step is then a Stokes solve.
         run.settings.rho = 0.0;
+        // An identity to check, not a physical tolerance: solve tightly (the default 1e-9
+        // leaves U at the 1e-6 level).
+        run.settings.gmres_tolerance = 1e-11;
         run.swimmer.mass = 0.0;
         run.swimmer.inertia = 0.0;
         run.total_steps = 1;
