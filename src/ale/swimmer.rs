@@ -82,9 +82,14 @@ pub fn mesh_motion(case: &Case, d: &SwimmerDomain) -> MeshMotion {
     MeshMotion { kind, accordion: Accordion { ends, swimmer }, tail_rate: tail_rate(case) }
 }
 
-/// The mesh sizes of the reference mesh: the case's preset, with the tail's root refined to half
-/// the length over which the wave's amplitude ramps up (the thesis' `1/C = 0.05`): the straight
-/// cylinder is sheared there by `B C`, which a coarser root cannot follow without inverting.
+/// Root size over the length of the amplitude ramp: half of it still inverted elements at the
+/// root of B3 (coarse preset), a quarter did not (docs/ale.md section 1).
+const ROOT_SIZE_PER_RAMP: f64 = 0.25;
+
+/// The mesh sizes of the reference mesh: the case's preset, with the tail's root refined to a
+/// quarter of the length over which the wave's amplitude ramps up (the thesis' `1/C = 0.05`): the
+/// straight cylinder is sheared there by `B C`, which a coarser root cannot follow without
+/// inverting.
 pub fn reference_sizes(case: &Case, d: &SwimmerDomain) -> meshing::swimmer::MeshSizes {
     let mut sizes = swimming::mesh_sizes(case);
     if case.ale.motion == AleMotion::Wave {
@@ -93,8 +98,7 @@ pub fn reference_sizes(case: &Case, d: &SwimmerDomain) -> meshing::swimmer::Mesh
             meshing::Envelope::Gaussian { width } => width,
             meshing::Envelope::Uniform => f64::INFINITY,
         };
-        sizes.root =
-            sizes.tail.min(std::env::var("ROOTF").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.25) * ramp);
+        sizes.root = sizes.tail.min(ROOT_SIZE_PER_RAMP * ramp);
     }
     sizes
 }

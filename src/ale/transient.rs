@@ -611,14 +611,13 @@ impl<'a> AleFlow<'a> {
             let rhs: Vec<f64> = self.free.iter().map(|&i| load[i] - kg0[i]).collect();
             let mut x: Vec<f64> = self.free.iter().map(|&i| w.get(i).copied().unwrap_or(self.state.u[0][i])).collect();
             if self.swimmer.is_some() {
-                let (a, b, c) = (a0, a1, a2);
                 let (its, uu, ww) = self.solve_swimmer(
                     &rhs,
                     &mut x,
                     [&g0, &g_u, &g_w],
                     &kg0,
                     &load,
-                    [a, b, c],
+                    [a0, a1, a2],
                     [su, sw],
                     &mut refactorised,
                 )?;
