@@ -571,7 +571,7 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
         "tail_area": r.tail_area.0, "tail_area_exact": r.tail_area.1, "tail_area_error": et,
         "body_area": r.body_area.0, "body_area_exact": r.body_area.1, "body_area_error": eb,
         "tail_edges_around": r.tail_edges_around, "straight_boundary_edges": r.straight_boundary_edges,
-        "straightened_edges": r.straightened_edges, "seconds": r.seconds,
+        "straightened_edges": r.straightened_edges, "closed_tets_split": r.closed_split, "seconds": r.seconds,
     })
 }
 
@@ -582,7 +582,7 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
         "tetrahedra {}  nodes {}  vertices {}  Taylor-Hood DOFs {}\n\
          dihedral angles {:.2} .. {:.2} deg, min curved Jacobian ratio {:.3}\n\
          volume error {:+.2e}, tail area {:+.2e}, body area {:+.2e}; {:.1} edges around the filament\n\
-         boundary edges left straight: {} at creases, {} to keep elements valid; {:.2} s\n\
+         boundary edges left straight: {} at creases, {} to keep elements valid; {} closed tetrahedra split; {:.2} s\n\
          dihedral histogram (10-degree bins):",
         q.tets,
         q.nodes,
@@ -597,6 +597,7 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
         r.tail_edges_around,
         r.straight_boundary_edges,
         r.straightened_edges,
+        r.closed_split,
         r.seconds
     );
     for (k, n) in q.histogram.iter().enumerate() {

@@ -238,19 +238,18 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
         }
     };
     let problems: [&(dyn Fn(u8, [f64; 3]) -> [f64; 3] + Sync); 3] = [&translate, &body_turn, &tail_turn];
-    let mut sols: Vec<StokesSolution> = Vec::new();
+    let loads = problems.map(|p| Loads { dirichlet: p, traction: &[], body_force: None });
+    let sols: Vec<StokesSolution> = stokes.solve_many(&[&loads[0], &loads[1], &loads[2]])?;
     let mut reaction = Vec::new();
     let mut traction = Vec::new();
-    for p in problems {
-        let sol = stokes.solve(&Loads { dirichlet: p, traction: &[], body_force: None })?;
+    for sol in &sols {
         let load = |f: &dyn Fn(u8) -> ([f64; 3], [f64; 3])| {
             let (fb, tb) = f(markers::BODY);
             let (ft, tt) = f(markers::TAIL);
             AxialLoad { body_force: fb[0], body_torque: tb[0], tail_force: ft[0], tail_torque: tt[0] }
         };
-        reaction.push(load(&|m| stokes.reaction(&sol, m, [0.0; 3])));
-        traction.push(load(&|m| stokes.traction_integral(&sol, m, [0.0; 3])));
-        sols.push(sol);
+        reaction.push(load(&|m| stokes.reaction(sol, m, [0.0; 3])));
+        traction.push(load(&|m| stokes.traction_integral(sol, m, [0.0; 3])));
     }
     let tail_rate = -chi * 2.0 * PI;
     let balance = |l: &[AxialLoad]| {

@@ -86,3 +86,31 @@ fn rotating_sphere_torque_is_exact_and_the_reaction_beats_the_traction_integral(
     eprintln!("observed orders: reaction {order_r:.2}, traction {order_t:.2}");
     assert!(order_r > order_t, "reaction order {order_r} traction order {order_t}");
 }
+
+/// The blocked solve of several load cases (one pass of the factor over all of them) gives each
+/// load case's own solve, and a zero load its zero solution.
+#[test]
+fn solving_load_cases_together_equals_solving_them_one_by_one() {
+    use helisim::fem::stokes::{Loads, Stokes};
+    use meshing::mesh::markers;
+    let mesh = meshing::structured::pipe(1.0, 0.0, 4.0, 4, 4).expect("pipe mesh");
+    let stokes = Stokes::new(&mesh, 1.3, &[markers::WALL], false).expect("factorisation");
+    let swirl = |_: u8, x: [f64; 3]| [0.0, -x[2], x[1]];
+    let drift = |_: u8, x: [f64; 3]| [1.0 - x[1] * x[1], 0.2, 0.0];
+    let still = |_: u8, _: [f64; 3]| [0.0; 3];
+    let push = |x: [f64; 3], _n: [f64; 3]| [1.0 + x[1], 0.0, 0.5];
+    let cases = [
+        Loads { dirichlet: &swirl, traction: &[], body_force: None },
+        Loads { dirichlet: &drift, traction: &[(markers::INLET, &push)], body_force: None },
+        Loads { dirichlet: &still, traction: &[], body_force: None },
+    ];
+    let together = stokes.solve_many(&[&cases[0], &cases[1], &cases[2]]).expect("blocked solve");
+    for (k, (l, t)) in cases.iter().zip(&together).enumerate() {
+        let alone = stokes.solve(l).expect("solve");
+        let scale = alone.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = alone.values.iter().zip(&t.values).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(diff <= 1e-10 * scale.max(1.0), "load case {k}: max difference {diff:e} (scale {scale:e})");
+        assert!(t.stats.residual < 1e-9, "load case {k}: residual {}", t.stats.residual);
+    }
+    assert!(together[2].values.iter().all(|&v| v == 0.0), "zero load, non-zero solution");
+}

@@ -32,6 +32,8 @@ fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) {
         assert!(m.faces.iter().any(|f| f.marker == marker), "{label}: no face with marker {marker}");
     }
     assert!(q.min_jacobian_ratio > 0.0, "{label}: curved element inverted ({})", q.min_jacobian_ratio);
+    let orphans = meshing::closed_elements::vertices_without_interior_node(m);
+    assert!(orphans.is_empty(), "{label}: pressure vertices with every node on the boundary: {orphans:?}");
     // The geometric targets: volume 0.3 %, tail area 0.5 %.
     assert!(ev.abs() < 3e-3, "{label}: volume error {ev}");
     assert!(et.abs() < 5e-3, "{label}: tail area error {et}");
@@ -78,6 +80,24 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
         let (m, r) = mesh(&case);
         check(&label, &m, &r);
     }
+}
+
+/// A1's sheared tail root had two tetrahedra with all ten nodes on the body and tail: the pressure
+/// of their common vertex had no unknown velocity, and the travelling-wave solve (whose wall
+/// velocity is not divergence-free there) stopped at residual 2.6e-6.
+#[test]
+fn sheared_tail_root_leaves_no_pressure_without_unknowns() {
+    let mut c = load("channel1-center", "A1");
+    c.mesh.preset = MeshPreset::Coarse;
+    c.solver.tail_model = helisim::case::TailModel::TravellingWave;
+    let (m, r) = mesh(&c);
+    assert!(r.closed_split > 0, "the A1 sheared mesh no longer has closed tetrahedra to split");
+    assert_eq!(meshing::closed_elements::vertices_without_interior_node(&m), Vec::<u32>::new());
+    m.check_topology().unwrap();
+    assert!(r.quality.min_jacobian_ratio > 0.0);
+    // Not `check`: this mesh misses the tail-area target (-0.9 %, docs/meshing.md), which is
+    // another matter than the one guarded here.
+    println!("A1 sheared: {} closed tetrahedra split, tail area error {:+.2e}", r.closed_split, r.errors()[1]);
 }
 
 #[test]

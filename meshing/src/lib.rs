@@ -10,6 +10,7 @@
 
 pub mod bisection;
 pub mod carving;
+pub mod closed_elements;
 pub mod geometry;
 pub mod gmsh;
 pub mod helix;

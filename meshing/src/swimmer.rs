@@ -110,6 +110,9 @@ pub struct MeshReport {
     pub straight_boundary_edges: usize,
     /// Mid-nodes put back on their chords because their element would have inverted.
     pub straightened_edges: usize,
+    /// Tetrahedra with every edge on the boundary, split at their centroid
+    /// ([`crate::closed_elements`]).
+    pub closed_split: usize,
     /// Carving counts.
     pub carve: CarveStats,
     /// Vertex relocations of the quality pass.
@@ -323,7 +326,10 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     let phi = |p: [f64; 3]| {
         (p[1].hypot(p[2] - d.offset) - d.channel_radius).max(-d.body_distance(p)).max(-d.tail_distance(p))
     };
-    let (carved, carve_stats) = carve(&background, phi, &planes, 0.3);
+    let (mut carved, carve_stats) = carve(&background, phi, &planes, 0.3);
+    // A tetrahedron with all its nodes on the boundary can leave a pressure with no unknown
+    // velocity to act on (see `closed_elements`): give each one an interior vertex.
+    let closed_split = crate::closed_elements::split_closed_tets(&mut carved);
     let surf = Surfaces { d, x_in, x_out };
     if std::env::var("HELISIM_MESH_DEBUG").is_ok() {
         for t in carved
@@ -461,6 +467,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         tail_edges_around: 2.0 * std::f64::consts::PI * d.filament_radius / tail_edges,
         straight_boundary_edges: straight_edges,
         straightened_edges: straightened,
+        closed_split,
         carve: carve_stats,
         smoothing,
         seconds: t0.elapsed().as_secs_f64(),

@@ -83,11 +83,12 @@ pub fn mesh_motion(case: &Case, d: &SwimmerDomain) -> MeshMotion {
 }
 
 /// Root size over the length of the amplitude ramp: half of it still inverted elements at the
-/// root of B3 (coarse preset), a quarter did not (docs/ale.md section 1).
-const ROOT_SIZE_PER_RAMP: f64 = 0.25;
+/// root of B3 (coarse preset), a quarter did not, an eighth also clears B2 and B4 off the axis
+/// (docs/ale.md section 1).
+const ROOT_SIZE_PER_RAMP: f64 = 0.125;
 
-/// The mesh sizes of the reference mesh: the case's preset, with the tail's root refined to a
-/// quarter of the length over which the wave's amplitude ramps up (the thesis' `1/C = 0.05`): the
+/// The mesh sizes of the reference mesh: the case's preset, with the tail's root refined to
+/// [`ROOT_SIZE_PER_RAMP`] of the length over which the wave's amplitude ramps up (the thesis' `1/C = 0.05`): the
 /// straight cylinder is sheared there by `B C`, which a coarser root cannot follow without
 /// inverting.
 pub fn reference_sizes(case: &Case, d: &SwimmerDomain) -> meshing::swimmer::MeshSizes {

@@ -135,12 +135,20 @@ pub struct AleSettings {
 pub enum MidNodes {
     /// Every node moves with the motion: `x = x(X, t)` (exact for a rigid motion).
     Exact,
-    /// Mid-edge nodes move with the motion, except those of elements that the exact motion
-    /// curves into (near-)inversion at one of eight sampled phases of a revolution (curved
-    /// Jacobian ratio below 0.05): those follow the mean displacement of their edge's end
-    /// vertices, `x = X + (d(X_a) + d(X_b)) / 2` (the reference curvature kept), for the whole
-    /// run. The thesis' root ramp `B (1 - exp(-C s))` rises over `1/C = 0.05`, less than an
-    /// element there; counted by [`AleFlow::linearised_mid_nodes`].
+    /// Nodes move with the motion, except in elements that the exact motion brings to
+    /// (near-)inversion at one of 16 sampled phases of a revolution (curved Jacobian ratio at
+    /// most 0.05, or a non-positive straight volume), decided once for the whole run:
+    /// 1. their mid-edge nodes follow the mean displacement of their edge's end vertices,
+    ///    `x = X + (d(X_a) + d(X_b)) / 2` (the reference curvature kept) — the thesis' root ramp
+    ///    `B (1 - exp(-C s))` rises over `1/C = 0.05`, less than an element there; counted by
+    ///    [`AleFlow::linearised_mid_nodes`];
+    /// 2. if that is not enough for an element on the body that does not touch the tail, the
+    ///    deformation `x(X, t) - X - sw x_sw e_x` of its interior nodes (on no boundary face) is
+    ///    halved, up to 12 times: the fragile elements are curved
+    ///    boundary elements at the body's rear rim, beside nodes the tail's wave moves by about
+    ///    0.01. Kept only if it leaves fewer inverted elements than step 1 alone (near the
+    ///    tail's root it moves the inversion elsewhere). Counted by [`AleFlow::damped_nodes`]. The mesh velocity is the exact derivative
+    ///    of the damped motion, and the boundary moves exactly, so the flow problem is unchanged.
     Guarded,
 }
 
@@ -268,9 +276,8 @@ pub struct AleFlow<'a> {
     refactor_next: bool,
     baseline_iterations: usize,
     rotation_pairs: Vec<(usize, usize)>,
-    /// For each node moved by the mean displacement of two vertices, those vertices.
-    averaged: Vec<Option<(u32, u32)>>,
-    linearised_boundary: usize,
+    /// How each node follows the motion.
+    rule: NodeRule,
     assembly: StepAssembly,
     /// The time-stepping state.
     pub state: AleState,
@@ -297,51 +304,122 @@ pub fn deformed_quality(mesh: &TetMesh) -> (f64, f64, Option<usize>) {
         .reduce(|| (180.0, f64::INFINITY, None), |a, b| (a.0.min(b.0), a.1.min(b.1), a.2.or(b.2)))
 }
 
-/// Move `mesh` to time `t` (`averaged` as in [`MidNodes::Guarded`]).
-fn place(
-    reference: &TetMesh,
-    mesh: &mut TetMesh,
-    motion: &dyn Motion,
-    averaged: &[Option<(u32, u32)>],
-    t: f64,
-    x_sw: f64,
-) {
+/// How each node follows the prescribed motion (see [`MidNodes`]).
+#[derive(Debug, Clone, PartialEq)]
+struct NodeRule {
+    /// Mid-nodes moved by the mean displacement of these two vertices.
+    mean: Vec<Option<(u32, u32)>>,
+    /// Factor on each node's deformation (the motion without the accordion): 1 but for interior
+    /// nodes of elements the motion would invert.
+    damping: Vec<f64>,
+    /// Mid-nodes given the mean rule.
+    linearised: usize,
+    /// Nodes damped.
+    damped: usize,
+}
+
+impl NodeRule {
+    fn exact(n: usize) -> Self {
+        Self { mean: vec![None; n], damping: vec![1.0; n], linearised: 0, damped: 0 }
+    }
+
+    /// Displacement of reference node `i` at `t`, the swimmer displaced by `x_sw`.
+    fn displacement(&self, motion: &dyn Motion, x: V3, i: usize, t: f64, x_sw: f64) -> V3 {
+        let p = motion.position(x, t, x_sw);
+        let f = self.damping[i];
+        if f == 1.0 {
+            return std::array::from_fn(|c| p[c] - x[c]);
+        }
+        // Split off the accordion (the part proportional to x_sw), which is never damped.
+        let p0 = motion.position(x, t, 0.0);
+        std::array::from_fn(|c| f * (p0[c] - x[c]) + (p[c] - p0[c]))
+    }
+
+    fn velocity(&self, motion: &dyn Motion, x: V3, i: usize, t: f64, u_sw: f64) -> V3 {
+        let v = motion.velocity(x, t, u_sw);
+        let f = self.damping[i];
+        if f == 1.0 {
+            return v;
+        }
+        let v0 = motion.velocity(x, t, 0.0);
+        std::array::from_fn(|c| f * v0[c] + (v[c] - v0[c]))
+    }
+}
+
+/// Move `mesh` to time `t` by `rule`.
+fn place(reference: &TetMesh, mesh: &mut TetMesh, motion: &dyn Motion, rule: &NodeRule, t: f64, x_sw: f64) {
     let r = &reference.points;
     mesh.points.par_iter_mut().enumerate().for_each(|(i, p)| {
-        *p = match averaged[i] {
-            None => motion.position(r[i], t, x_sw),
+        let d = match rule.mean[i] {
+            None => rule.displacement(motion, r[i], i, t, x_sw),
             Some((a, b)) => {
-                let (pa, pb) = (motion.position(r[a as usize], t, x_sw), motion.position(r[b as usize], t, x_sw));
-                std::array::from_fn(|c| r[i][c] + 0.5 * (pa[c] - r[a as usize][c] + pb[c] - r[b as usize][c]))
+                let (a, b) = (a as usize, b as usize);
+                let (da, db) =
+                    (rule.displacement(motion, r[a], a, t, x_sw), rule.displacement(motion, r[b], b, t, x_sw));
+                std::array::from_fn(|c| 0.5 * (da[c] + db[c]))
             }
-        }
+        };
+        *p = std::array::from_fn(|c| r[i][c] + d[c]);
     });
     mesh.update_curved();
 }
 
 /// The mesh velocity of every node, consistent with [`place`].
-fn node_velocities(
-    reference: &TetMesh,
-    motion: &dyn Motion,
-    averaged: &[Option<(u32, u32)>],
-    t: f64,
-    u_sw: f64,
-) -> Vec<V3> {
+fn node_velocities(reference: &TetMesh, motion: &dyn Motion, rule: &NodeRule, t: f64, u_sw: f64) -> Vec<V3> {
     let r = &reference.points;
     (0..r.len())
         .into_par_iter()
-        .map(|i| match averaged[i] {
-            None => motion.velocity(r[i], t, u_sw),
+        .map(|i| match rule.mean[i] {
+            None => rule.velocity(motion, r[i], i, t, u_sw),
             Some((a, b)) => {
-                let (va, vb) = (motion.velocity(r[a as usize], t, u_sw), motion.velocity(r[b as usize], t, u_sw));
+                let (a, b) = (a as usize, b as usize);
+                let (va, vb) = (rule.velocity(motion, r[a], a, t, u_sw), rule.velocity(motion, r[b], b, t, u_sw));
                 std::array::from_fn(|c| 0.5 * (va[c] + vb[c]))
             }
         })
         .collect()
 }
 
-/// The [`MidNodes::Guarded`] rule: which mid-nodes follow the mean displacement of their edge.
-fn guarded_rule(reference: &TetMesh, motion: &dyn Motion) -> (Vec<Option<(u32, u32)>>, usize) {
+/// Phases per revolution at which [`guarded_rule`] checks the moved mesh.
+const GUARD_PHASES: usize = 16;
+
+/// The [`MidNodes::Guarded`] rule. Elements that the motion curves into (near-)inversion at one of
+/// [`GUARD_PHASES`] phases first get the mean rule for their mid-nodes; an element still bad with
+/// all its mid-nodes on that rule, a node on the body and none on the tail has the deformation of
+/// its interior nodes halved (repeatedly, up to 12 times), where that leaves fewer inverted
+/// elements than the mid-node rule alone. Boundary nodes always move exactly.
+fn guarded_rule(reference: &TetMesh, motion: &dyn Motion) -> NodeRule {
+    // Damping can also make things worse (moving the deformation elsewhere): keep it only where
+    // it leaves fewer inverted elements than the mid-node rule alone.
+    let plain = guarded_rule_with(reference, motion, false);
+    let damped = guarded_rule_with(reference, motion, true);
+    if inverted_over_revolution(reference, motion, &damped) < inverted_over_revolution(reference, motion, &plain) {
+        damped
+    } else {
+        plain
+    }
+}
+
+/// Most elements inverted (curved Jacobian ratio or straight volume not positive) at one of the
+/// [`GUARD_PHASES`] phases.
+fn inverted_over_revolution(reference: &TetMesh, motion: &dyn Motion, rule: &NodeRule) -> usize {
+    let mut mesh = reference.clone();
+    (0..GUARD_PHASES)
+        .map(|k| {
+            place(reference, &mut mesh, motion, rule, k as f64 / GUARD_PHASES as f64, 0.0);
+            (0..mesh.tets.len())
+                .into_par_iter()
+                .filter(|&t| {
+                    let x = mesh.tet_points(t);
+                    tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 || mesh.jacobian_ratios(t) <= 0.0
+                })
+                .count()
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+fn guarded_rule_with(reference: &TetMesh, motion: &dyn Motion, allow_damping: bool) -> NodeRule {
     let n = reference.points.len();
     let mut ends = vec![None; n];
     for t in &reference.tets {
@@ -349,25 +427,49 @@ fn guarded_rule(reference: &TetMesh, motion: &dyn Motion) -> (Vec<Option<(u32, u
             ends[t[4 + k] as usize] = Some((t[a], t[b]));
         }
     }
-    let mut averaged: Vec<Option<(u32, u32)>> = vec![None; n];
-    let mut linearised = 0;
+    let (mut on_boundary, mut on_tail, mut on_body) = (vec![false; n], vec![false; n], vec![false; n]);
+    for f in &reference.faces {
+        for v in reference.face_global_nodes(f) {
+            on_boundary[v as usize] = true;
+            on_tail[v as usize] |= f.marker == meshing::mesh::markers::TAIL;
+            on_body[v as usize] |= f.marker == meshing::mesh::markers::BODY;
+        }
+    }
+    let mut rule = NodeRule::exact(n);
     let mut mesh = reference.clone();
-    for _ in 0..6 {
+    for _ in 0..12 {
         let mut changed = false;
-        for k in 0..8 {
-            place(reference, &mut mesh, motion, &averaged, k as f64 / 8.0, 0.0);
+        for k in 0..GUARD_PHASES {
+            place(reference, &mut mesh, motion, &rule, k as f64 / GUARD_PHASES as f64, 0.0);
             let bad: Vec<usize> = (0..mesh.tets.len())
                 .into_par_iter()
                 .filter(|&t| {
                     let x = mesh.tet_points(t);
-                    tet_volume([x[0], x[1], x[2], x[3]]) > 0.0 && mesh.jacobian_ratios(t) <= 0.05
+                    tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 || mesh.jacobian_ratios(t) <= 0.05
                 })
                 .collect();
             for t in bad {
-                for &m in &reference.tets[t][4..] {
-                    if averaged[m as usize].is_none() {
-                        averaged[m as usize] = ends[m as usize];
-                        linearised += 1;
+                let nodes = &reference.tets[t];
+                if nodes[4..].iter().any(|&m| rule.mean[m as usize].is_none()) {
+                    for &m in &nodes[4..] {
+                        if rule.mean[m as usize].is_none() {
+                            rule.mean[m as usize] = ends[m as usize];
+                            rule.linearised += 1;
+                        }
+                    }
+                    changed = true;
+                } else if allow_damping
+                    && nodes.iter().any(|&m| on_body[m as usize])
+                    && !nodes.iter().any(|&m| on_tail[m as usize])
+                {
+                    // The fragile elements are the curved ones on the body's rim. Next to the
+                    // tail, which moves exactly, damping the neighbours only shears an element
+                    // more (and the next ones with it: tried, it cascaded through thousands).
+                    for &m in nodes.iter().filter(|&&m| !on_boundary[m as usize]) {
+                        if rule.damping[m as usize] == 1.0 {
+                            rule.damped += 1;
+                        }
+                        rule.damping[m as usize] *= 0.5;
                         changed = true;
                     }
                 }
@@ -377,7 +479,31 @@ fn guarded_rule(reference: &TetMesh, motion: &dyn Motion) -> (Vec<Option<(u32, u
             break;
         }
     }
-    (averaged, linearised)
+    rule
+}
+
+/// The meshes the solver moves through: `reference` moved by `motion` to each of `times` (swimmer
+/// not displaced), with the node rule of `mid_nodes` decided once as in [`AleFlow::new`]; and the
+/// numbers of mid-nodes that rule linearised and of nodes it damped.
+pub fn moved_meshes(
+    reference: &TetMesh,
+    motion: &dyn Motion,
+    mid_nodes: MidNodes,
+    times: &[f64],
+) -> (Vec<TetMesh>, usize, usize) {
+    let rule = match mid_nodes {
+        MidNodes::Exact => NodeRule::exact(reference.points.len()),
+        MidNodes::Guarded => guarded_rule(reference, motion),
+    };
+    let meshes = times
+        .iter()
+        .map(|&t| {
+            let mut m = reference.clone();
+            place(reference, &mut m, motion, &rule, t, 0.0);
+            m
+        })
+        .collect();
+    (meshes, rule.linearised, rule.damped)
 }
 
 impl<'a> AleFlow<'a> {
@@ -405,12 +531,12 @@ impl<'a> AleFlow<'a> {
             .filter(|&n| free_index[th.u(n, 1)] != usize::MAX)
             .map(|n| (free_index[th.u(n, 1)], free_index[th.u(n, 2)]))
             .collect();
-        let (averaged, linearised_boundary) = match settings.mid_nodes {
-            MidNodes::Exact => (vec![None; reference.points.len()], 0),
+        let rule = match settings.mid_nodes {
+            MidNodes::Exact => NodeRule::exact(reference.points.len()),
             MidNodes::Guarded => guarded_rule(reference, motion),
         };
         let mut mesh = reference.clone();
-        place(reference, &mut mesh, motion, &averaged, 0.0, 0.0);
+        place(reference, &mut mesh, motion, &rule, 0.0, 0.0);
         Ok(Self {
             reference,
             mesh,
@@ -431,8 +557,7 @@ impl<'a> AleFlow<'a> {
             refactor_next: true,
             baseline_iterations: 0,
             rotation_pairs,
-            averaged,
-            linearised_boundary,
+            rule,
             free,
             assembly: StepAssembly::default(),
             state: AleState {
@@ -449,7 +574,7 @@ impl<'a> AleFlow<'a> {
 
     /// Restart from a saved state (the mesh is moved to its time).
     pub fn restore(&mut self, state: AleState) {
-        place(self.reference, &mut self.mesh, self.motion, &self.averaged, state.t, state.x_sw[0]);
+        place(self.reference, &mut self.mesh, self.motion, &self.rule, state.t, state.x_sw[0]);
         self.state = state;
         self.refactor_next = true;
     }
@@ -466,7 +591,12 @@ impl<'a> AleFlow<'a> {
 
     /// Mid-nodes that follow the mean displacement of their edge (see [`MidNodes::Guarded`]).
     pub fn linearised_mid_nodes(&self) -> usize {
-        self.linearised_boundary
+        self.rule.linearised
+    }
+
+    /// Interior nodes whose deformation is damped (see [`MidNodes::Guarded`]).
+    pub fn damped_nodes(&self) -> usize {
+        self.rule.damped
     }
 
     fn precondition(&self, v: &mut [f64]) {
@@ -544,7 +674,7 @@ impl<'a> AleFlow<'a> {
         let bdf_position = |x: &[f64; 2], v: f64| -> f64 { (-(a1 * x[0] + a2 * x[1]) + dt * v) / a0 };
         let x_pred = bdf_position(&st.x_sw, u_pred);
         let motion = self.motion;
-        place(self.reference, &mut self.mesh, motion, &self.averaged, t1, x_pred);
+        place(self.reference, &mut self.mesh, motion, &self.rule, t1, x_pred);
         let (min_dihedral, min_jacobian, inverted) = deformed_quality(&self.mesh);
         let t_move = clock.elapsed().as_secs_f64();
         let mut t_assemble = 0.0;
@@ -557,8 +687,8 @@ impl<'a> AleFlow<'a> {
         let n_nodes = th.nodes;
         let reference = self.reference;
         // Nodal mesh velocity (predicted swimmer speed) and without the translation.
-        let vm = node_velocities(reference, motion, &self.averaged, t1, u_pred);
-        let vm0 = node_velocities(reference, motion, &self.averaged, t1, 0.0);
+        let vm = node_velocities(reference, motion, &self.rule, t1, u_pred);
+        let vm0 = node_velocities(reference, motion, &self.rule, t1, 0.0);
         let (u_now, u_before) = (&self.state.u[0], &self.state.u[1]);
         let history: Vec<f64> = (0..3 * n_nodes).map(|i| (a1 * u_now[i] + a2 * u_before[i]) / dt).collect();
         let mut w: Vec<f64> = (0..3 * n_nodes).map(|i| extrapolate(u_now[i], u_before[i])).collect();

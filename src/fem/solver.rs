@@ -24,6 +24,9 @@ pub enum SolverError {
     NotConverged(f64),
 }
 
+/// Refinement steps before GMRES takes over.
+const REFINEMENT_STEPS: usize = 5;
+
 /// Statistics of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolveStats {
@@ -126,51 +129,80 @@ impl Ldlt {
     /// Replace `rhs` by `L^{-T} D^{-1} L^{-1} rhs` (one application of the factorisation, no
     /// refinement).
     pub fn apply_inverse(&self, rhs: &mut [f64]) {
-        let n = rhs.len();
+        self.apply_inverse_block(rhs, 1);
+    }
+
+    /// [`Self::apply_inverse`] on `k` right-hand sides stored column after column in `rhs`: the
+    /// triangular solves read the factor once for all of them, which is most of their cost.
+    pub fn apply_inverse_block(&self, rhs: &mut [f64], k: usize) {
+        let n = rhs.len() / k.max(1);
         let ldlt = LdltRef::<'_, usize, f64>::new(&self.symbolic, &self.l_values);
         let par = Par::rayon(0);
-        let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, par));
-        let m = MatMut::from_column_major_slice_mut(rhs, n, 1);
+        let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, par));
+        let m = MatMut::from_column_major_slice_mut(rhs, n, k);
         ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
     }
 
     /// Solve `a x = b` with iterative refinement against `a` (the matrix that was factorised).
     pub fn solve(&self, a: &CscMatrix, b: &[f64]) -> Result<(Vec<f64>, SolveStats), SolverError> {
-        let bn = b.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if bn == 0.0 {
-            return Ok((vec![0.0; b.len()], SolveStats::default()));
-        }
-        let mut x = b.to_vec();
-        self.apply_inverse(&mut x);
-        let mut r = vec![0.0; b.len()];
-        let mut stats = SolveStats::default();
-        // Two refinement steps settle most systems; where the regularised factorisation is a
-        // poorer approximation, GMRES preconditioned by it converges in fewer solves than
-        // continued fixed-point refinement.
-        for step in 0..=2 {
-            a.mul(&x, &mut r);
-            for (ri, bi) in r.iter_mut().zip(b) {
-                *ri = bi - *ri;
+        let mut out = self.solve_many(a, &[b])?;
+        Ok(out.pop().expect("one right-hand side"))
+    }
+
+    /// Solve `a x = b` for several right-hand sides at once: the factorisation is applied to all
+    /// unconverged ones together (see [`Self::apply_inverse_block`]), with iterative refinement
+    /// against `a` and, for a right-hand side that refinement has not settled, GMRES.
+    pub fn solve_many(&self, a: &CscMatrix, bs: &[&[f64]]) -> Result<Vec<(Vec<f64>, SolveStats)>, SolverError> {
+        let n = a.n;
+        let norms: Vec<f64> = bs.iter().map(|b| b.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
+        let mut xs: Vec<Vec<f64>> = bs.iter().map(|b| vec![0.0; b.len()]).collect();
+        let mut stats = vec![SolveStats::default(); bs.len()];
+        // Right-hand sides still to be corrected, and their current residuals.
+        let mut active: Vec<usize> = (0..bs.len()).filter(|&i| norms[i] > 0.0).collect();
+        let mut block: Vec<f64> = active.iter().flat_map(|&i| bs[i].iter().copied()).collect();
+        let mut r = vec![0.0; n];
+        // The first application and up to two refinement steps settle most systems; where the
+        // regularised factorisation is a poorer approximation, GMRES preconditioned by it converges
+        // in fewer solves than continued fixed-point refinement.
+        for step in 0..=REFINEMENT_STEPS {
+            if active.is_empty() {
+                break;
             }
-            let rn = r.iter().map(|v| v * v).sum::<f64>().sqrt() / bn;
-            stats = SolveStats { residual: rn, refinements: step };
-            if rn < 1e-12 {
-                return Ok((x, stats));
+            self.apply_inverse_block(&mut block, active.len());
+            let mut next = Vec::new();
+            let mut next_block = Vec::new();
+            for (c, &i) in active.iter().enumerate() {
+                for (xi, di) in xs[i].iter_mut().zip(&block[c * n..(c + 1) * n]) {
+                    *xi += di;
+                }
+                a.mul(&xs[i], &mut r);
+                for (ri, bi) in r.iter_mut().zip(bs[i]) {
+                    *ri = bi - *ri;
+                }
+                let rn = r.iter().map(|v| v * v).sum::<f64>().sqrt() / norms[i];
+                stats[i] = SolveStats { residual: rn, refinements: step };
+                if rn >= 1e-12 {
+                    next.push(i);
+                    next_block.extend_from_slice(&r);
+                }
             }
-            self.apply_inverse(&mut r);
-            for (xi, di) in x.iter_mut().zip(&r) {
-                *xi += di;
+            if step == REFINEMENT_STEPS {
+                break;
             }
+            active = next;
+            block = next_block;
         }
         // The fixed point converges linearly and stalls where the regularised factorisation is far
         // from `a` (poorly shaped elements); GMRES preconditioned by it does not.
-        let out = super::krylov::gmres(|v, y| a.mul(v, y), |v| self.apply_inverse(v), b, &mut x, 1e-12, 300, 30);
-        stats = SolveStats { residual: out.residual, refinements: stats.refinements + out.iterations };
-        let rn = out.residual;
-        if rn < 1e-9 {
-            Ok((x, stats))
-        } else {
-            Err(SolverError::NotConverged(rn))
+        let unsettled: Vec<usize> = (0..bs.len()).filter(|&i| stats[i].residual >= 1e-12).collect();
+        for i in unsettled {
+            let out =
+                super::krylov::gmres(|v, y| a.mul(v, y), |v| self.apply_inverse(v), bs[i], &mut xs[i], 1e-12, 300, 30);
+            stats[i] = SolveStats { residual: out.residual, refinements: stats[i].refinements + out.iterations };
+            if out.residual >= 1e-9 {
+                return Err(SolverError::NotConverged(out.residual));
+            }
         }
+        Ok(xs.into_iter().zip(stats).collect())
     }
 }

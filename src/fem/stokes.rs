@@ -262,27 +262,44 @@ impl<'m> Stokes<'m> {
 
     /// Solve for the given loads.
     pub fn solve(&self, loads: &Loads) -> Result<StokesSolution, SolverError> {
-        let f = self.load(loads);
-        let mut u = vec![0.0; self.th.len()];
-        for (n, &m) in self.node_marker.iter().enumerate() {
-            if m != 0 {
-                let g = (loads.dirichlet)(m, self.mesh.points[n]);
-                for c in 0..3 {
-                    u[self.th.u(n as u32, c)] = g[c];
+        let mut out = self.solve_many(&[loads])?;
+        Ok(out.pop().expect("one load case"))
+    }
+
+    /// Solve for several load cases with one pass of the factorisation over all of them
+    /// ([`Ldlt::solve_many`]).
+    pub fn solve_many(&self, loads: &[&Loads]) -> Result<Vec<StokesSolution>, SolverError> {
+        let mut lifted = Vec::with_capacity(loads.len());
+        for l in loads {
+            let f = self.load(l);
+            let mut u = vec![0.0; self.th.len()];
+            for (n, &m) in self.node_marker.iter().enumerate() {
+                if m != 0 {
+                    let g = (l.dirichlet)(m, self.mesh.points[n]);
+                    for c in 0..3 {
+                        u[self.th.u(n as u32, c)] = g[c];
+                    }
                 }
             }
+            // Lift the Dirichlet values: b_F = f_F - K_FD u_D.
+            let mut ku = vec![0.0; self.th.len()];
+            self.full.mul(&u, &mut ku);
+            let b: Vec<f64> = self.free.iter().map(|&i| f[i] - ku[i]).collect();
+            lifted.push((f, u, b));
         }
-        // Lift the Dirichlet values: b_F = f_F - K_FD u_D.
-        let mut ku = vec![0.0; self.th.len()];
-        self.full.mul(&u, &mut ku);
-        let b: Vec<f64> = self.free.iter().map(|&i| f[i] - ku[i]).collect();
-        let (x, stats) = self.ldlt.solve(&self.reduced, &b)?;
-        for (k, &i) in self.free.iter().enumerate() {
-            u[i] = x[k];
+        let rhs: Vec<&[f64]> = lifted.iter().map(|(_, _, b)| b.as_slice()).collect();
+        let solved = self.ldlt.solve_many(&self.reduced, &rhs)?;
+        let mut out = Vec::with_capacity(loads.len());
+        for ((f, mut u, _), (x, stats)) in lifted.into_iter().zip(solved) {
+            for (k, &i) in self.free.iter().enumerate() {
+                u[i] = x[k];
+            }
+            let mut ku = vec![0.0; self.th.len()];
+            self.full.mul(&u, &mut ku);
+            let residual: Vec<f64> = ku.iter().zip(&f).map(|(a, b)| a - b).collect();
+            out.push(StokesSolution { values: u, residual, stats });
         }
-        self.full.mul(&u, &mut ku);
-        let residual: Vec<f64> = ku.iter().zip(&f).map(|(a, b)| a - b).collect();
-        Ok(StokesSolution { values: u, residual, stats })
+        Ok(out)
     }
 
     /// Nodes owned by marker `m` (for reactions).
