@@ -954,3 +954,44 @@ impl<'a> AleFlow<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A motion with a deformation and an accordion part: `x(X, t) = X + sin(2 pi t) a(X) + x_sw e_x`.
+    struct Wobble;
+    impl Motion for Wobble {
+        fn position(&self, x: V3, t: f64, x_sw: f64) -> V3 {
+            let s = (2.0 * std::f64::consts::PI * t).sin();
+            [x[0] + x_sw, x[1] + s * 0.1 * x[0], x[2] + s * 0.05 * x[1] * x[1]]
+        }
+        fn velocity(&self, x: V3, t: f64, u_sw: f64) -> V3 {
+            let c = 2.0 * std::f64::consts::PI * (2.0 * std::f64::consts::PI * t).cos();
+            [u_sw, c * 0.1 * x[0], c * 0.05 * x[1] * x[1]]
+        }
+    }
+
+    #[test]
+    fn damped_node_velocity_is_the_derivative_of_its_position_and_the_accordion_is_not_damped() {
+        let mut rule = NodeRule::exact(2);
+        rule.damping[1] = 0.25;
+        let x = [0.7, -0.3, 0.4];
+        let (t, h, x_sw, u_sw) = (0.13, 1e-6, 0.02, 0.5);
+        for i in 0..2 {
+            let d1 = rule.displacement(&Wobble, x, i, t + h, x_sw + u_sw * h);
+            let d0 = rule.displacement(&Wobble, x, i, t - h, x_sw - u_sw * h);
+            let v = rule.velocity(&Wobble, x, i, t, u_sw);
+            for c in 0..3 {
+                assert!(((d1[c] - d0[c]) / (2.0 * h) - v[c]).abs() < 1e-7, "node {i} component {c}");
+            }
+        }
+        // The damped node moves a quarter of the deformation and all of the accordion.
+        let exact = rule.displacement(&Wobble, x, 0, t, x_sw);
+        let damped = rule.displacement(&Wobble, x, 1, t, x_sw);
+        assert_eq!(damped[0], exact[0]);
+        for c in 1..3 {
+            assert!((damped[c] - 0.25 * exact[c]).abs() < 1e-15);
+        }
+    }
+}
