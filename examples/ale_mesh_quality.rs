@@ -8,8 +8,7 @@
 //! solver's: the run's mid-node rule (`MidNodes::Guarded`) included.
 
 use helisim::ale::swimmer::AleCase;
-use helisim::ale::transient::{deformed_quality, moved_meshes};
-use meshing::mesh::tet_volume;
+use helisim::ale::transient::{deformed_quality, element_ratio, moved_meshes};
 
 fn main() {
     for f in std::env::args().skip(1) {
@@ -36,12 +35,7 @@ fn main() {
         let (meshes, linearised, damped) = moved_meshes(&run.mesh, &run.motion, run.settings.mid_nodes, &times);
         for (&t, m) in times.iter().zip(&meshes) {
             let (d, r, _) = deformed_quality(m);
-            let inverted_now: Vec<usize> = (0..m.tets.len())
-                .filter(|&t| {
-                    let x = m.tet_points(t);
-                    tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 || m.jacobian_ratios(t) <= 0.0
-                })
-                .collect();
+            let inverted_now: Vec<usize> = (0..m.tets.len()).filter(|&t| element_ratio(m, t) <= 0.0).collect();
             let bad = inverted_now.len();
             history.push_str(&format!("{t},{d:.4},{r:.4},{bad}\n"));
             if std::env::var("WHERE").is_ok() {

@@ -144,11 +144,12 @@ pub enum MidNodes {
     ///    [`AleFlow::linearised_mid_nodes`];
     /// 2. if that is not enough for an element on the body that does not touch the tail, the
     ///    deformation `x(X, t) - X - sw x_sw e_x` of its interior nodes (on no boundary face) is
-    ///    halved, up to 12 times: the fragile elements are curved
-    ///    boundary elements at the body's rear rim, beside nodes the tail's wave moves by about
-    ///    0.01. Kept only if it leaves fewer inverted elements than step 1 alone (near the
-    ///    tail's root it moves the inversion elsewhere). Counted by [`AleFlow::damped_nodes`]. The mesh velocity is the exact derivative
-    ///    of the damped motion, and the boundary moves exactly, so the flow problem is unchanged.
+    ///    halved, up to 12 times: the fragile elements are curved boundary elements at the
+    ///    body's rear rim, beside nodes the tail's wave moves by about 0.01. Kept only if it
+    ///    leaves fewer inverted elements than step 1 alone (near the tail's root it moves the
+    ///    inversion elsewhere). Counted by [`AleFlow::damped_nodes`]. The mesh velocity is the
+    ///    exact derivative of the damped motion, and the boundary moves exactly, so the flow
+    ///    problem is unchanged.
     Guarded,
 }
 
@@ -289,6 +290,17 @@ fn spin_x(w: f64, x: V3) -> V3 {
     [0.0, -w * x[2], w * x[1]]
 }
 
+/// Smallest ratio of the curved to the straight Jacobian determinant of element `t`, or -1 if its
+/// vertices are inverted: the validity measure of a moved element (valid if positive).
+pub fn element_ratio(mesh: &TetMesh, t: usize) -> f64 {
+    let x = mesh.tet_points(t);
+    if tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 {
+        -1.0
+    } else {
+        mesh.jacobian_ratios(t)
+    }
+}
+
 /// Smallest dihedral angle (vertex tetrahedra) and curved Jacobian ratio of `mesh`, and the
 /// first element with a non-positive one.
 pub fn deformed_quality(mesh: &TetMesh) -> (f64, f64, Option<usize>) {
@@ -297,7 +309,7 @@ pub fn deformed_quality(mesh: &TetMesh) -> (f64, f64, Option<usize>) {
         .map(|t| {
             let x = mesh.tet_points(t);
             let v = [x[0], x[1], x[2], x[3]];
-            let ratio = if tet_volume(v) <= 0.0 { -1.0 } else { mesh.jacobian_ratios(t) };
+            let ratio = element_ratio(mesh, t);
             let d = dihedral_angles(v).into_iter().fold(180.0, f64::min);
             (d, ratio, if ratio <= 0.0 { Some(t) } else { None })
         })
@@ -323,16 +335,22 @@ impl NodeRule {
         Self { mean: vec![None; n], damping: vec![1.0; n], linearised: 0, damped: 0 }
     }
 
-    /// Displacement of reference node `i` at `t`, the swimmer displaced by `x_sw`.
-    fn displacement(&self, motion: &dyn Motion, x: V3, i: usize, t: f64, x_sw: f64) -> V3 {
+    /// Position of reference node `i` (at `x`) at `t`, the swimmer displaced by `x_sw`.
+    fn position(&self, motion: &dyn Motion, x: V3, i: usize, t: f64, x_sw: f64) -> V3 {
         let p = motion.position(x, t, x_sw);
         let f = self.damping[i];
         if f == 1.0 {
-            return std::array::from_fn(|c| p[c] - x[c]);
+            return p;
         }
         // Split off the accordion (the part proportional to x_sw), which is never damped.
         let p0 = motion.position(x, t, 0.0);
-        std::array::from_fn(|c| f * (p0[c] - x[c]) + (p[c] - p0[c]))
+        std::array::from_fn(|c| x[c] + f * (p0[c] - x[c]) + (p[c] - p0[c]))
+    }
+
+    /// Displacement of reference node `i` (at `x`) at `t`.
+    fn displacement(&self, motion: &dyn Motion, x: V3, i: usize, t: f64, x_sw: f64) -> V3 {
+        let p = self.position(motion, x, i, t, x_sw);
+        std::array::from_fn(|c| p[c] - x[c])
     }
 
     fn velocity(&self, motion: &dyn Motion, x: V3, i: usize, t: f64, u_sw: f64) -> V3 {
@@ -350,16 +368,15 @@ impl NodeRule {
 fn place(reference: &TetMesh, mesh: &mut TetMesh, motion: &dyn Motion, rule: &NodeRule, t: f64, x_sw: f64) {
     let r = &reference.points;
     mesh.points.par_iter_mut().enumerate().for_each(|(i, p)| {
-        let d = match rule.mean[i] {
-            None => rule.displacement(motion, r[i], i, t, x_sw),
+        *p = match rule.mean[i] {
+            None => rule.position(motion, r[i], i, t, x_sw),
             Some((a, b)) => {
                 let (a, b) = (a as usize, b as usize);
                 let (da, db) =
                     (rule.displacement(motion, r[a], a, t, x_sw), rule.displacement(motion, r[b], b, t, x_sw));
-                std::array::from_fn(|c| 0.5 * (da[c] + db[c]))
+                std::array::from_fn(|c| r[i][c] + 0.5 * (da[c] + db[c]))
             }
         };
-        *p = std::array::from_fn(|c| r[i][c] + d[c]);
     });
     mesh.update_curved();
 }
@@ -391,8 +408,12 @@ const GUARD_PHASES: usize = 16;
 fn guarded_rule(reference: &TetMesh, motion: &dyn Motion) -> NodeRule {
     // Damping can also make things worse (moving the deformation elsewhere): keep it only where
     // it leaves fewer inverted elements than the mid-node rule alone.
-    let plain = guarded_rule_with(reference, motion, false);
     let damped = guarded_rule_with(reference, motion, true);
+    if damped.damped == 0 {
+        // Nothing was damped: the two rules took the same steps.
+        return damped;
+    }
+    let plain = guarded_rule_with(reference, motion, false);
     if inverted_over_revolution(reference, motion, &damped) < inverted_over_revolution(reference, motion, &plain) {
         damped
     } else {
@@ -407,13 +428,7 @@ fn inverted_over_revolution(reference: &TetMesh, motion: &dyn Motion, rule: &Nod
     (0..GUARD_PHASES)
         .map(|k| {
             place(reference, &mut mesh, motion, rule, k as f64 / GUARD_PHASES as f64, 0.0);
-            (0..mesh.tets.len())
-                .into_par_iter()
-                .filter(|&t| {
-                    let x = mesh.tet_points(t);
-                    tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 || mesh.jacobian_ratios(t) <= 0.0
-                })
-                .count()
+            (0..mesh.tets.len()).into_par_iter().filter(|&t| element_ratio(&mesh, t) <= 0.0).count()
         })
         .max()
         .unwrap_or(0)
@@ -441,13 +456,8 @@ fn guarded_rule_with(reference: &TetMesh, motion: &dyn Motion, allow_damping: bo
         let mut changed = false;
         for k in 0..GUARD_PHASES {
             place(reference, &mut mesh, motion, &rule, k as f64 / GUARD_PHASES as f64, 0.0);
-            let bad: Vec<usize> = (0..mesh.tets.len())
-                .into_par_iter()
-                .filter(|&t| {
-                    let x = mesh.tet_points(t);
-                    tet_volume([x[0], x[1], x[2], x[3]]) <= 0.0 || mesh.jacobian_ratios(t) <= 0.05
-                })
-                .collect();
+            let bad: Vec<usize> =
+                (0..mesh.tets.len()).into_par_iter().filter(|&t| element_ratio(&mesh, t) <= 0.05).collect();
             for t in bad {
                 let nodes = &reference.tets[t];
                 if nodes[4..].iter().any(|&m| rule.mean[m as usize].is_none()) {

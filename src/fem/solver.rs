@@ -157,14 +157,15 @@ impl Ldlt {
         let norms: Vec<f64> = bs.iter().map(|b| b.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
         let mut xs: Vec<Vec<f64>> = bs.iter().map(|b| vec![0.0; b.len()]).collect();
         let mut stats = vec![SolveStats::default(); bs.len()];
-        // Right-hand sides still to be corrected, and their current residuals.
+        // Right-hand sides still to be corrected, and (in `block`) their current residuals.
         let mut active: Vec<usize> = (0..bs.len()).filter(|&i| norms[i] > 0.0).collect();
         let mut block: Vec<f64> = active.iter().flat_map(|&i| bs[i].iter().copied()).collect();
         let mut r = vec![0.0; n];
-        // The first application and up to two refinement steps settle most systems; where the
+        // The first application and a few refinement steps settle most systems; where the
         // regularised factorisation is a poorer approximation, GMRES preconditioned by it converges
         // in fewer solves than continued fixed-point refinement.
         for step in 0..=REFINEMENT_STEPS {
+            let last = step == REFINEMENT_STEPS;
             if active.is_empty() {
                 break;
             }
@@ -181,13 +182,10 @@ impl Ldlt {
                 }
                 let rn = r.iter().map(|v| v * v).sum::<f64>().sqrt() / norms[i];
                 stats[i] = SolveStats { residual: rn, refinements: step };
-                if rn >= 1e-12 {
+                if rn >= 1e-12 && !last {
                     next.push(i);
                     next_block.extend_from_slice(&r);
                 }
-            }
-            if step == REFINEMENT_STEPS {
-                break;
             }
             active = next;
             block = next_block;
