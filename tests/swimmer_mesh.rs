@@ -13,18 +13,20 @@ fn mesh(case: &Case) -> (meshing::TetMesh, MeshReport) {
     swimmer_mesh(&domain(case), &mesh_sizes(case)).unwrap_or_else(|e| panic!("{}: {e}", case.case.name))
 }
 
-fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) {
+/// Validity (asserted) and the issue's targets (returned as the list of misses).
+fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) -> Vec<String> {
     let q = &r.quality;
     let [ev, et, eb] = r.errors();
     println!(
         "{label}: {} tets, {} TH DOFs, dihedral {:.2}..{:.2}, min Jacobian ratio {:.3}, errors volume {ev:+.2e} \
-         tail {et:+.2e} body {eb:+.2e}, {:.1} edges around, {:.1} s",
+         tail {et:+.2e} body {eb:+.2e}, {:.1} edges around, {} flips, {:.1} s",
         q.tets,
         r.taylor_hood_dofs,
         q.min_dihedral,
         q.max_dihedral,
         q.min_jacobian_ratio,
         r.tail_edges_around,
+        r.flips.flips_23 + r.flips.edge_removals,
         r.seconds
     );
     m.check_topology().unwrap_or_else(|e| panic!("{label}: {e}"));
@@ -34,23 +36,22 @@ fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) {
     assert!(q.min_jacobian_ratio > 0.0, "{label}: curved element inverted ({})", q.min_jacobian_ratio);
     let orphans = meshing::closed_elements::vertices_without_interior_node(m);
     assert!(orphans.is_empty(), "{label}: pressure vertices with every node on the boundary: {orphans:?}");
-    // The issue's geometric targets: volume 0.3 %, tail area 0.5 %.
-    assert!(ev.abs() < 3e-3, "{label}: volume error {ev}");
-    assert!(et.abs() < 5e-3, "{label}: tail area error {et}");
-    // Not yet at the 0.3 % target: the carving chamfers the body's rear rim (about -0.4 %,
-    // docs/meshing.md). This bound guards against it getting worse.
-    assert!(eb.abs() < 6e-3, "{label}: body area error {eb}");
-    // Not yet at the 8-165 degree target (docs/meshing.md): A1 and B3 on the axis reach 3.9-173
-    // degrees and this guards that; off-centre meshes and the six-wave D6 still have slivers below
-    // 1 degree, which is only reported.
-    if !label.contains("off-center") && !label.starts_with("D6") {
-        assert!(
-            q.min_dihedral > 3.0 && q.max_dihedral < 175.0,
-            "{label}: dihedral {}..{}",
-            q.min_dihedral,
-            q.max_dihedral
-        );
+    // The issue's targets: volume 0.3 %, tail area 0.5 %, body area 0.3 %, dihedral angles
+    // 8..165 degrees.
+    let mut misses = Vec::new();
+    if ev.abs() >= 3e-3 {
+        misses.push(format!("{label}: volume error {ev:+.2e}"));
     }
+    if et.abs() >= 5e-3 {
+        misses.push(format!("{label}: tail area error {et:+.2e}"));
+    }
+    if eb.abs() >= 3e-3 {
+        misses.push(format!("{label}: body area error {eb:+.2e}"));
+    }
+    if q.min_dihedral < 8.0 || q.max_dihedral > 165.0 {
+        misses.push(format!("{label}: dihedral {:.2}..{:.2}", q.min_dihedral, q.max_dihedral));
+    }
+    misses
 }
 
 fn representative() -> Vec<(String, Case)> {
@@ -76,10 +77,12 @@ fn representative() -> Vec<(String, Case)> {
 
 #[test]
 fn swimmer_meshes_are_watertight_valid_and_accurate() {
+    let mut misses = Vec::new();
     for (label, case) in representative() {
         let (m, r) = mesh(&case);
-        check(&label, &m, &r);
+        misses.extend(check(&label, &m, &r));
     }
+    assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }
 
 /// A1's sheared tail root had two tetrahedra with all ten nodes on the body and tail: the pressure
@@ -139,14 +142,34 @@ fn boundary_nodes_lie_on_their_surfaces() {
 }
 
 #[test]
-#[ignore = "every thesis robot at the standard preset, both tail forms: several minutes"]
+#[ignore = "every case file, coarse and standard, all three tail forms: 330 meshes, about 30 minutes"]
 fn swimmer_mesh_full_sweep() {
+    use helisim::case::{TailForm, TailModel};
     let cases = helisim::case::load_cases(&[crate::util::repo().join("cases")]).unwrap();
+    let (mut misses, mut reported) = (Vec::new(), Vec::new());
     for (_, mut c) in cases {
-        for form in [helisim::case::TailForm::Helix, helisim::case::TailForm::Straight] {
-            c.mesh.tail_form = form;
-            let (m, r) = mesh(&c);
-            check(&format!("{} {} {:?}", c.case.set.as_str(), c.case.name, form), &m, &r);
+        for preset in [MeshPreset::Coarse, MeshPreset::Standard] {
+            c.mesh.preset = preset;
+            for (form, model, name) in [
+                (TailForm::Helix, TailModel::RigidHelix, "helix"),
+                (TailForm::Helix, TailModel::TravellingWave, "sheared"),
+                (TailForm::Straight, TailModel::RigidHelix, "straight"),
+            ] {
+                c.mesh.tail_form = form;
+                c.solver.tail_model = model;
+                let (m, r) = mesh(&c);
+                let label = format!("{} {} {preset:?} {name}", c.case.set.as_str(), c.case.name);
+                let missed = check(&label, &m, &r);
+                // The issue's targets are for the helical tube and the straight cylinder; the
+                // sheared cylinder (the thesis' travelling-wave shape) is reported.
+                if model == TailModel::TravellingWave {
+                    reported.extend(missed);
+                } else {
+                    misses.extend(missed);
+                }
+            }
         }
     }
+    println!("sheared-cylinder meshes off the targets ({}):\n{}", reported.len(), reported.join("\n"));
+    assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }

@@ -11,6 +11,7 @@
 pub mod bisection;
 pub mod carving;
 pub mod closed_elements;
+pub mod flips;
 pub mod geometry;
 pub mod gmsh;
 pub mod helix;

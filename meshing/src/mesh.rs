@@ -156,6 +156,21 @@ fn vertex_volume(points: &[[f64; 3]], t: &[u32]) -> f64 {
     tet_volume([points[t[0] as usize], points[t[1] as usize], points[t[2] as usize], points[t[3] as usize]])
 }
 
+/// Smallest ratio of the curved to the straight Jacobian determinant of the 10-node tetrahedron
+/// `x` (VTK order) over a degree-2 quadrature rule's points and the vertices.
+pub fn jacobian_ratio(x: &[[f64; 3]; 10]) -> f64 {
+    let straight = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
+    // The rule is built once: this is called for every element by the quality passes.
+    static RULE: std::sync::OnceLock<crate::quadrature::Rule<3>> = std::sync::OnceLock::new();
+    let rule = RULE.get_or_init(|| tet_gm(2));
+    let mut min = f64::INFINITY;
+    for xi in rule.points.iter().chain(&p2::REF_VERTICES) {
+        let (_, d) = p2::jacobian(x, *xi);
+        min = min.min(d / straight);
+    }
+    min
+}
+
 /// The six dihedral angles of a straight tetrahedron, degrees.
 pub fn dihedral_angles(p: [[f64; 3]; 4]) -> [f64; 6] {
     // The dihedral angle at edge (a, b) is the angle between the faces containing it, i.e.
@@ -380,23 +395,7 @@ impl TetMesh {
         if !self.curved[t] {
             return 1.0;
         }
-        let x = self.tet_points(t);
-        let straight = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
-        // The rule is built once: this is called for every element by the quality passes.
-        static RULE: std::sync::OnceLock<crate::quadrature::Rule<3>> = std::sync::OnceLock::new();
-        let rule = RULE.get_or_init(|| tet_gm(2));
-        let mut min = f64::INFINITY;
-        let mut check = |xi: [f64; 3]| {
-            let (_, d) = p2::jacobian(&x, xi);
-            min = min.min(d / straight);
-        };
-        for &xi in &rule.points {
-            check(xi);
-        }
-        for &xi in &p2::REF_VERTICES {
-            check(xi);
-        }
-        min
+        jacobian_ratio(&self.tet_points(t))
     }
 
     fn worst_jacobian(&self) -> (usize, f64) {

@@ -17,7 +17,7 @@
 
 use rayon::prelude::*;
 
-use crate::mesh::{dihedral_angles, tet_volume, TetMesh};
+use crate::mesh::{dihedral_angles, jacobian_ratio, tet_volume, TetMesh};
 use crate::p2::TET_EDGES;
 
 /// What the improvement did.
@@ -31,29 +31,54 @@ pub struct SmoothStats {
     pub bad_after: usize,
 }
 
-/// The straight part of the score: `min(theta_min, 180 - theta_max)`, `-inf` if inverted.
-pub fn angle_score(m: &TetMesh, t: usize) -> f64 {
+/// How the straight part of the score weighs the smallest and the largest dihedral angle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AngleMeasure {
+    /// `min(theta_min, 180 - theta_max)`: both ends alike.
+    Symmetric,
+    /// `min(theta_min, (180 - theta_max) 8 / 15)` = `8 q` with `q` the bound-relative
+    /// [`crate::flips::quality`]: 8 degrees on either bound of the 8..165 target, so that a move
+    /// never trades a small angle for a large one beyond it.
+    TargetBounds,
+}
+
+/// The straight part of the score (degrees), `-inf` if inverted.
+pub fn angle_score(m: &TetMesh, t: usize, measure: AngleMeasure) -> f64 {
     let x = m.tet_points(t);
+    angle_score_of(&x, measure)
+}
+
+fn angle_score_of(x: &[[f64; 3]; 10], measure: AngleMeasure) -> f64 {
     let v = [x[0], x[1], x[2], x[3]];
-    if tet_volume(v) <= 0.0 {
-        return f64::NEG_INFINITY;
+    match measure {
+        AngleMeasure::Symmetric => {
+            if tet_volume(v) <= 0.0 {
+                return f64::NEG_INFINITY;
+            }
+            let a = dihedral_angles(v);
+            let (lo, hi) = a.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
+            lo.min(180.0 - hi)
+        }
+        AngleMeasure::TargetBounds => crate::flips::MIN_DIHEDRAL * crate::flips::quality(v),
     }
-    let a = dihedral_angles(v);
-    let (lo, hi) = a.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
-    lo.min(180.0 - hi)
 }
 
 /// The score `q(T)` of element `t`.
-pub fn score(m: &TetMesh, t: usize) -> f64 {
-    let mut q = angle_score(m, t);
-    if m.curved[t] {
-        q = q.min(50.0 * m.jacobian_ratios(t));
+pub fn score(m: &TetMesh, t: usize, measure: AngleMeasure) -> f64 {
+    score_of(&m.tet_points(t), m.curved[t], measure)
+}
+
+fn score_of(x: &[[f64; 3]; 10], curved: bool, measure: AngleMeasure) -> f64 {
+    let q = angle_score_of(x, measure);
+    if curved {
+        q.min(50.0 * jacobian_ratio(x))
+    } else {
+        q
     }
-    q
 }
 
 /// Move interior vertices of elements scoring below `target` (degrees), `passes` times.
-pub fn improve(m: &mut TetMesh, target: f64, passes: usize) -> SmoothStats {
+pub fn improve(m: &mut TetMesh, target: f64, passes: usize, measure: AngleMeasure) -> SmoothStats {
     let nv = m.n_vertices;
     let mut boundary = vec![false; nv];
     for f in &m.faces {
@@ -67,8 +92,9 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize) -> SmoothStats {
             star[v as usize].push(i as u32);
         }
     }
-    let find_bad =
-        |m: &TetMesh| -> Vec<usize> { (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t) < target).collect() };
+    let find_bad = |m: &TetMesh| -> Vec<usize> {
+        (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t, measure) < target).collect()
+    };
     let mut stats = SmoothStats::default();
     let mut bad = find_bad(m);
     stats.bad_before = bad.len();
@@ -82,18 +108,97 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize) -> SmoothStats {
         let mut verts: Vec<u32> = bad.iter().flat_map(|&t| m.tets[t][..4].to_vec()).collect();
         verts.sort_unstable();
         verts.dedup();
-        for v in verts.into_iter().filter(|&v| !boundary[v as usize]) {
-            if relocate(m, v, &star[v as usize]) {
+        verts.retain(|&v| !boundary[v as usize]);
+        // Vertices sharing no element do not see each other's moves: relocate each colour class
+        // of a greedy colouring (in vertex order, so deterministic) in parallel.
+        for class in colour_classes(m, &verts, &star) {
+            let moves: Vec<(u32, [f64; 3])> = class
+                .par_iter()
+                .filter_map(|&v| best_position(m, v, &star[v as usize], measure).map(|p| (v, p)))
+                .collect();
+            for (v, p) in moves {
+                place(m, v, p, &star[v as usize]);
                 stats.moves += 1;
             }
         }
     }
+    // Moves put the mid-nodes of a vertex's edges at their midpoints, which can straighten an
+    // element whose interior mid-nodes `spread_curvature` had bent: keep the flags true.
+    m.update_curved();
     stats.bad_after = find_bad(m).len();
     stats
 }
 
-fn star_score(m: &TetMesh, star: &[u32]) -> f64 {
-    star.iter().map(|&t| score(m, t as usize)).fold(f64::INFINITY, f64::min)
+/// Greedy colouring of `verts` (sorted) such that two vertices of one element get different
+/// colours; the classes in colour order.
+fn colour_classes(m: &TetMesh, verts: &[u32], star: &[Vec<u32>]) -> Vec<Vec<u32>> {
+    let mut colour: std::collections::HashMap<u32, usize> = std::collections::HashMap::with_capacity(verts.len());
+    let mut classes: Vec<Vec<u32>> = Vec::new();
+    let mut taken = Vec::new();
+    for &v in verts {
+        taken.clear();
+        for &t in &star[v as usize] {
+            for w in &m.tets[t as usize][..4] {
+                if let Some(&c) = colour.get(w) {
+                    taken.push(c);
+                }
+            }
+        }
+        let c = (0..).find(|c| !taken.contains(c)).unwrap();
+        colour.insert(v, c);
+        if c == classes.len() {
+            classes.push(Vec::new());
+        }
+        classes[c].push(v);
+    }
+    classes
+}
+
+/// The star of a vertex copied out of the mesh, so that trial positions are scored without
+/// writing to it.
+struct Patch {
+    /// Nodes of each element of the star, and its curved flag.
+    tets: Vec<([[f64; 3]; 10], bool)>,
+    /// Per element: the slot of the vertex, and (mid-node slot, other end's slot) of its edges.
+    slots: Vec<(usize, Vec<(usize, usize)>)>,
+}
+
+impl Patch {
+    fn new(m: &TetMesh, v: u32, star: &[u32]) -> Self {
+        let mut tets = Vec::with_capacity(star.len());
+        let mut slots = Vec::with_capacity(star.len());
+        for &t in star {
+            let tet = m.tets[t as usize];
+            let j = (0..4).find(|&j| tet[j] == v).expect("the vertex is in its star");
+            let edges = TET_EDGES
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &(a, b))| match (a == j, b == j) {
+                    (true, _) => Some((4 + k, b)),
+                    (_, true) => Some((4 + k, a)),
+                    _ => None,
+                })
+                .collect();
+            tets.push((m.tet_points(t as usize), m.curved[t as usize]));
+            slots.push((j, edges));
+        }
+        Patch { tets, slots }
+    }
+
+    /// Put the vertex at `p` (its edges' mid-nodes at the midpoints).
+    fn set(&mut self, p: [f64; 3]) {
+        for ((x, _), (j, edges)) in self.tets.iter_mut().zip(&self.slots) {
+            x[*j] = p;
+            for &(mid, other) in edges {
+                let q = x[other];
+                x[mid] = [0, 1, 2].map(|i| 0.5 * (p[i] + q[i]));
+            }
+        }
+    }
+
+    fn score(&self, measure: AngleMeasure) -> f64 {
+        self.tets.iter().map(|(x, c)| score_of(x, *c, measure)).fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// Put vertex `v` at `p`, with the mid-nodes of its edges at the midpoints.
@@ -110,10 +215,11 @@ fn place(m: &mut TetMesh, v: u32, p: [f64; 3], star: &[u32]) {
     }
 }
 
-/// Pattern search for a better position of `v`; returns whether it moved.
-fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
+/// Pattern search for a better position of `v`: `None` if it stays.
+fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Option<[f64; 3]> {
     let start = m.points[v as usize];
-    let mut best = (star_score(m, star), start);
+    let mut patch = Patch::new(m, v, star);
+    let mut best = (patch.score(measure), start);
     let mut neighbours: Vec<u32> = star.iter().flat_map(|&t| m.tets[t as usize][..4].to_vec()).collect();
     neighbours.sort_unstable();
     neighbours.dedup();
@@ -137,11 +243,11 @@ fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
         / neighbours.len() as f64;
     // A move may not trade a straight element's shape for a curved neighbour's Jacobian: no
     // element's angle score may drop below the smaller of its current one and 9 degrees.
-    let floor: Vec<f64> = star.iter().map(|&t| angle_score(m, t as usize).min(9.0)).collect();
-    let try_at = |m: &mut TetMesh, p: [f64; 3], best: &mut (f64, [f64; 3])| {
-        place(m, v, p, star);
-        let keeps = star.iter().zip(&floor).all(|(&t, &f)| angle_score(m, t as usize) >= f);
-        let s = star_score(m, star);
+    let floor: Vec<f64> = patch.tets.iter().map(|(x, _)| angle_score_of(x, measure).min(9.0)).collect();
+    let mut try_at = |p: [f64; 3], best: &mut (f64, [f64; 3])| {
+        patch.set(p);
+        let keeps = patch.tets.iter().zip(&floor).all(|((x, _), &f)| angle_score_of(x, measure) >= f);
+        let s = patch.score(measure);
         if keeps && s > best.0 {
             *best = (s, p);
             true
@@ -151,7 +257,7 @@ fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
     };
     for f in [1.0, 0.5, 0.25] {
         let p = [0, 1, 2].map(|i| start[i] + f * (centroid[i] - start[i]));
-        try_at(m, p, &mut best);
+        try_at(p, &mut best);
     }
     let mut step = 0.25 * mean;
     for _ in 0..12 {
@@ -161,7 +267,7 @@ fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
             for sgn in [1.0, -1.0] {
                 let mut p = here;
                 p[d] += sgn * step;
-                improved |= try_at(m, p, &mut best);
+                improved |= try_at(p, &mut best);
             }
         }
         if improved {
@@ -173,8 +279,7 @@ fn relocate(m: &mut TetMesh, v: u32, star: &[u32]) -> bool {
             break;
         }
     }
-    place(m, v, best.1, star);
-    best.1 != start
+    (best.1 != start).then_some(best.1)
 }
 
 /// Spread the boundary curvature into the interior: the displacement of every mid-edge node from

@@ -21,9 +21,10 @@ use rayon::prelude::*;
 
 use crate::bisection::graded_grid;
 use crate::carving::{carve, CarveStats, FeaturePlane};
+use crate::flips::{improve_topology, FlipStats};
 use crate::geometry::{SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
-use crate::smoothing::{improve, SmoothStats};
+use crate::smoothing::{improve, AngleMeasure, SmoothStats};
 
 /// Element sizes (longest edge) and grading of the swimmer mesh.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,6 +118,8 @@ pub struct MeshReport {
     pub carve: CarveStats,
     /// Vertex relocations of the quality pass.
     pub smoothing: SmoothStats,
+    /// Flips and edge removals of the topological pass ([`crate::flips`]).
+    pub flips: FlipStats,
     /// Wall time, seconds.
     pub seconds: f64,
 }
@@ -403,32 +406,43 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     if debug {
         eprintln!("spread: {} flat", flat(&mesh));
     }
-    let smoothing = improve(&mut mesh, 16.0, 4);
+    let mut smoothing = improve(&mut mesh, 16.0, 4, AngleMeasure::Symmetric);
     if debug {
-        eprintln!("improved: {} flat", flat(&mesh));
+        eprintln!("improved: {} flat {:.2} s", flat(&mesh), t0.elapsed().as_secs_f64());
     }
     // Last resort where a face is too curved for its element: straighten that element's
     // boundary mid-nodes (counted in the report; the face is then a chord, not the surface).
-    let mut straightened = 0;
-    for _ in 0..5 {
-        let bad: Vec<usize> =
-            (0..mesh.tets.len()).into_par_iter().filter(|&t| mesh.jacobian_ratios(t) < 0.05).collect();
-        if bad.is_empty() {
+    // Done before the topological pass too, so that the straightened elements can take part.
+    let mut straightened = straighten_inverted(&mut mesh);
+    // What smoothing leaves are interior elements whose vertices are badly joined, not badly
+    // placed: re-join them, then let the vertices settle into the new connectivity, now measuring
+    // the angles against the 8..165 degree target so that a move cannot buy a small-angle gain
+    // with a large angle beyond the bound (the symmetric measure above gets more elements
+    // curved validly: measured on B3's sheared tail, -0.42 % tail area error against -0.73 %
+    // with the bound measure throughout).
+    let mut flips = FlipStats::default();
+    for round in 0..6 {
+        let f = improve_topology(&mut mesh, 1.25, 4);
+        if round == 0 {
+            flips.bad_before = f.bad_before;
+        }
+        flips.flips_23 += f.flips_23;
+        flips.edge_removals += f.edge_removals;
+        flips.bad_after = f.bad_after;
+        if round > 0 && f.flips_23 + f.edge_removals == 0 {
             break;
         }
-        for t in bad {
-            let tet = mesh.tets[t];
-            for (k, &(a, b)) in crate::p2::TET_EDGES.iter().enumerate() {
-                let (pa, pb) = (mesh.points[tet[a] as usize], mesh.points[tet[b] as usize]);
-                let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
-                if mesh.points[tet[4 + k] as usize] != mid {
-                    mesh.points[tet[4 + k] as usize] = mid;
-                    straightened += 1;
-                }
-            }
+        if debug {
+            eprintln!("round {round}: {f:?} {:.2} s", t0.elapsed().as_secs_f64());
         }
-        mesh.update_curved();
+        let again = improve(&mut mesh, 10.0, 2, AngleMeasure::TargetBounds);
+        smoothing.moves += again.moves;
+        smoothing.bad_after = again.bad_after;
     }
+    if debug {
+        eprintln!("flipped: {flips:?} {:.2} s", t0.elapsed().as_secs_f64());
+    }
+    straightened += straighten_inverted(&mut mesh);
     if debug {
         eprintln!("smoothed {:.2} s", t0.elapsed().as_secs_f64());
         let mut boundary = vec![false; mesh.n_vertices];
@@ -437,8 +451,10 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
                 boundary[v as usize] = true;
             }
         }
-        let mut worst: Vec<(f64, usize)> =
-            (0..mesh.tets.len()).map(|t| (crate::smoothing::score(&mesh, t), t)).filter(|x| x.0 < 5.0).collect();
+        let mut worst: Vec<(f64, usize)> = (0..mesh.tets.len())
+            .map(|t| (crate::smoothing::score(&mesh, t, AngleMeasure::Symmetric), t))
+            .filter(|x| x.0 < 5.0)
+            .collect();
         worst.sort_by(|a, b| a.0.total_cmp(&b.0));
         eprintln!("{} elements below 5", worst.len());
         for &(q, t) in worst.iter().take(12) {
@@ -470,9 +486,36 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         closed_split,
         carve: carve_stats,
         smoothing,
+        flips,
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok((mesh, report))
+}
+
+/// Put every mid-node of each element whose curved Jacobian ratio is below 0.05 on its chord
+/// (repeated, as this can push a neighbour below); returns the number of nodes moved.
+fn straighten_inverted(mesh: &mut TetMesh) -> usize {
+    let mut straightened = 0;
+    for _ in 0..5 {
+        let bad: Vec<usize> =
+            (0..mesh.tets.len()).into_par_iter().filter(|&t| mesh.jacobian_ratios(t) < 0.05).collect();
+        if bad.is_empty() {
+            break;
+        }
+        for t in bad {
+            let tet = mesh.tets[t];
+            for (k, &(a, b)) in crate::p2::TET_EDGES.iter().enumerate() {
+                let (pa, pb) = (mesh.points[tet[a] as usize], mesh.points[tet[b] as usize]);
+                let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+                if mesh.points[tet[4 + k] as usize] != mid {
+                    mesh.points[tet[4 + k] as usize] = mid;
+                    straightened += 1;
+                }
+            }
+        }
+        mesh.update_curved();
+    }
+    straightened
 }
 
 /// Mean length of the (straight) boundary edges on the tail.
