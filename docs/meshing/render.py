@@ -4,7 +4,9 @@
     python3 docs/meshing/render.py /tmp/b3 docs/meshing
 
 reads /tmp/b3.vtu and /tmp/b3.boundary.vtu, writes tail.png (the tail and the body's rear, surface
-triangles coloured by marker) and slice.png (the elements cut by the plane z = 0.0137 near the swimmer).
+triangles coloured by marker), slice.png (the elements cut by the plane z = 0.0137 near the swimmer) and
+dihedral.png (the histogram of all dihedral angles, computed here from the .vtu's vertices, independently of
+helisim's own report).
 """
 import sys
 
@@ -59,4 +61,32 @@ ax.set_xlabel("x")
 ax.set_ylabel("y")
 ax.set_title("elements cut by the plane z = 0.0137 (edges projected): graded from the tail to the wall")
 fig.savefig(out + "/slice.png", bbox_inches="tight")
-print("wrote", out + "/tail.png", out + "/slice.png")
+
+# Dihedral angles of every tetrahedron (straight, from its four vertices), independent of helisim's report.
+x = q[tets]
+faces = [(1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2)]  # face i is opposite vertex i
+normals = []
+for i, (a, b, cc) in enumerate(faces):
+    n = np.cross(x[:, b] - x[:, a], x[:, cc] - x[:, a])
+    # Outward: away from the opposite vertex.
+    s_ = np.sign(np.einsum("ij,ij->i", n, x[:, i] - x[:, a]))
+    normals.append(-n * s_[:, None])
+angles = []
+for i in range(4):
+    for j in range(i + 1, 4):
+        # The edge shared by faces i and j; the dihedral angle is pi minus the angle between the outward normals.
+        ni, nj = normals[i], normals[j]
+        cosang = np.einsum("ij,ij->i", ni, nj) / (np.linalg.norm(ni, axis=1) * np.linalg.norm(nj, axis=1))
+        angles.append(180.0 - np.degrees(np.arccos(np.clip(cosang, -1.0, 1.0))))
+angles = np.concatenate(angles)
+fig, ax = plt.subplots(figsize=(8, 3.5), dpi=150)
+ax.hist(angles, bins=np.arange(0, 181, 2.5), color="0.4")
+ax.set_yscale("log")
+for bound in (8, 165):
+    ax.axvline(bound, color="r", lw=0.8)
+ax.set_xlabel("dihedral angle (degrees)")
+ax.set_ylabel("count")
+ax.set_title(f"{len(tets)} tetrahedra: dihedral angles {angles.min():.2f}..{angles.max():.2f} (target 8..165, red)")
+fig.savefig(out + "/dihedral.png", bbox_inches="tight")
+print(f"dihedral range {angles.min():.2f}..{angles.max():.2f} over {len(tets)} tetrahedra")
+print("wrote", out + "/tail.png", out + "/slice.png", out + "/dihedral.png")
