@@ -573,6 +573,9 @@ pub struct AleSettings {
     /// Relative velocity change that ends the Picard passes.
     #[serde(default = "d_picard_tol")]
     pub picard_tolerance: f64,
+    /// Relative residual at which GMRES ends a step's bordered solve.
+    #[serde(default = "d_gmres_tol")]
+    pub gmres_tolerance: f64,
     /// Steps between VTK snapshots (0: only the last step).
     #[serde(default)]
     pub snapshot_every: u32,
@@ -599,6 +602,9 @@ fn d_picard() -> u32 {
 fn d_picard_tol() -> f64 {
     1e-8
 }
+fn d_gmres_tol() -> f64 {
+    1e-9
+}
 fn d_tip_box() -> f64 {
     1.0
 }
@@ -610,6 +616,7 @@ impl Default for AleSettings {
             revolutions: d_ale_revolutions(),
             picard_iterations: d_picard(),
             picard_tolerance: d_picard_tol(),
+            gmres_tolerance: d_gmres_tol(),
             snapshot_every: 0,
             outer_radius: None,
             tip_box: d_tip_box(),
@@ -853,6 +860,9 @@ impl Case {
         }
         if !(ale.picard_tolerance > 0.0 && ale.picard_tolerance < 1.0) {
             return Err(CaseError::range("ale.picard_tolerance", ale.picard_tolerance, "> 0 and < 1"));
+        }
+        if !(ale.gmres_tolerance >= 1e-14 && ale.gmres_tolerance <= 1e-3) {
+            return Err(CaseError::range("ale.gmres_tolerance", ale.gmres_tolerance, "1e-14 to 1e-3"));
         }
         let wall = self.channel.radius - self.placement.offset;
         let inner = self.tail.filament_radius + self.tail.amplitude;

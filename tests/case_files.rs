@@ -109,6 +109,7 @@ fn out_of_range_ale_settings_name_the_field_and_the_range() {
         ("steps_per_revolution = 2", "ale.steps_per_revolution", "4 to 100000"),
         ("revolutions = 0", "ale.revolutions", "> 0"),
         ("picard_iterations = 0", "ale.picard_iterations", "1 to 50"),
+        ("gmres_tolerance = 0.1", "ale.gmres_tolerance", "1e-14 to 1e-3"),
         ("outer_radius = 0.1", "ale.outer_radius", "> tail.amplitude + tail.filament_radius"),
         ("tip_box = 30", "ale.tip_box", "the channel behind the tail"),
     ] {

@@ -269,6 +269,7 @@ impl AleCase {
         let mut settings = AleSettings::new(mu_star(case), 1.0, 1.0 / steps as f64);
         settings.picard_iterations = case.ale.picard_iterations as usize;
         settings.picard_tolerance = case.ale.picard_tolerance;
+        settings.gmres_tolerance = case.ale.gmres_tolerance;
         if case.ale.motion == AleMotion::Wave {
             settings.mid_nodes = super::transient::MidNodes::Guarded;
         }
