@@ -31,7 +31,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::mesh::{dihedral_angles, tet_volume, TetMesh};
+use crate::mesh::{dihedral_range, tet_volume, TetMesh};
 use crate::p2::{TET_EDGES, TET_FACES};
 
 /// What the topological pass did.
@@ -61,12 +61,8 @@ pub const MAX_DIHEDRAL: f64 = 165.0;
 /// bound (1 on the bound), `-inf` unless positively oriented. Measured against the bounds, not in
 /// degrees, so that a move never trades a 9-degree small angle for a 167-degree large one.
 pub fn quality(p: [[f64; 3]; 4]) -> f64 {
-    if tet_volume(p) <= 0.0 {
-        return f64::NEG_INFINITY;
-    }
-    let a = dihedral_angles(p);
-    let (lo, hi) = a.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
-    (lo / MIN_DIHEDRAL).min((180.0 - hi) / (180.0 - MAX_DIHEDRAL))
+    dihedral_range(p)
+        .map_or(f64::NEG_INFINITY, |(lo, hi)| (lo / MIN_DIHEDRAL).min((180.0 - hi) / (180.0 - MAX_DIHEDRAL)))
 }
 
 /// A replacement of some tetrahedra by others (vertex ids, positively oriented).
@@ -329,8 +325,10 @@ pub fn improve_topology(m: &mut TetMesh, target: f64, passes: usize) -> FlipStat
 /// edges otherwise); unused mid-nodes are dropped and the boundary faces renumbered.
 fn rebuild(m: &mut TetMesh, work: &[Option<[u32; 4]>]) {
     let n_old = m.tets.len();
+    // A new tetrahedron lies in the cavity of the ones it replaced, and no move creates an edge
+    // that exists outside it: its existing edges are all edges of replaced tetrahedra.
     let mut edge_node: BTreeMap<(u32, u32), u32> = BTreeMap::new();
-    for t in &m.tets {
+    for t in (0..n_old).filter(|&i| work[i].is_none()).map(|i| &m.tets[i]) {
         for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
             edge_node.insert((t[a].min(t[b]), t[a].max(t[b])), t[4 + k]);
         }

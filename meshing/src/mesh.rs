@@ -171,6 +171,15 @@ pub fn jacobian_ratio(x: &[[f64; 3]; 10]) -> f64 {
     min
 }
 
+/// Smallest and largest dihedral angle of a straight tetrahedron (degrees), `None` unless it is
+/// positively oriented.
+pub fn dihedral_range(p: [[f64; 3]; 4]) -> Option<(f64, f64)> {
+    if tet_volume(p) <= 0.0 {
+        return None;
+    }
+    Some(dihedral_angles(p).iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d))))
+}
+
 /// The six dihedral angles of a straight tetrahedron, degrees.
 pub fn dihedral_angles(p: [[f64; 3]; 4]) -> [f64; 6] {
     // The dihedral angle at edge (a, b) is the angle between the faces containing it, i.e.

@@ -17,7 +17,7 @@
 
 use rayon::prelude::*;
 
-use crate::mesh::{dihedral_angles, jacobian_ratio, tet_volume, TetMesh};
+use crate::mesh::{dihedral_range, jacobian_ratio, TetMesh};
 use crate::p2::TET_EDGES;
 
 /// What the improvement did.
@@ -51,14 +51,7 @@ pub fn angle_score(m: &TetMesh, t: usize, measure: AngleMeasure) -> f64 {
 fn angle_score_of(x: &[[f64; 3]; 10], measure: AngleMeasure) -> f64 {
     let v = [x[0], x[1], x[2], x[3]];
     match measure {
-        AngleMeasure::Symmetric => {
-            if tet_volume(v) <= 0.0 {
-                return f64::NEG_INFINITY;
-            }
-            let a = dihedral_angles(v);
-            let (lo, hi) = a.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
-            lo.min(180.0 - hi)
-        }
+        AngleMeasure::Symmetric => dihedral_range(v).map_or(f64::NEG_INFINITY, |(lo, hi)| lo.min(180.0 - hi)),
         AngleMeasure::TargetBounds => crate::flips::MIN_DIHEDRAL * crate::flips::quality(v),
     }
 }

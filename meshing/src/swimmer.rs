@@ -419,7 +419,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     // the angles against the 8..165 degree target so that a move cannot buy a small-angle gain
     // with a large angle beyond the bound (the symmetric measure above gets more elements
     // curved validly: measured on B3's sheared tail, -0.42 % tail area error against -0.73 %
-    // with the bound measure throughout).
+    // with the bound measure throughout, before the smoothing ran in parallel; docs/meshing.md).
     let mut flips = FlipStats::default();
     for round in 0..6 {
         let f = improve_topology(&mut mesh, 1.25, 4);
