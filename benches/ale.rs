@@ -14,7 +14,7 @@ use meshing::structured::sphere_in_closed_tube;
 fn bench(c: &mut Criterion) {
     let mesh = sphere_in_closed_tube(0.3, 1.0, 4.0, 6, 12).unwrap();
     let motion = MeshMotion {
-        kind: MotionKind::RigidRotation,
+        kind: MotionKind::RigidRotation { wall: None },
         accordion: Accordion { ends: (-4.0, 4.0), swimmer: (-1.0, 1.0) },
         tail_rate: -2.0 * std::f64::consts::PI,
     };

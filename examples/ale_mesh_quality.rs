@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example ale_mesh_quality -- cases/channel1-center/*.toml`; with
 //! `HISTORY=file.csv` also writes `t, min dihedral, min Jacobian ratio` of the last case per phase,
-//! with `WHERE=1` lists every inverted element with its reference position. The meshes are the
+//! with `WHERE=1` lists every inverted element with its reference position, with
+//! `MOTION=rigid-rotation` moves the rotating mesh instead (off the axis with its wall map). The meshes are the
 //! solver's: the run's mid-node rule (`MidNodes::Guarded`) included.
 
 use helisim::ale::swimmer::AleCase;
@@ -20,7 +21,14 @@ fn main() {
             }
         };
         case.mesh.preset = helisim::case::MeshPreset::Coarse;
-        case.ale.motion = helisim::case::AleMotion::Wave;
+        // MOTION=rigid-rotation: the rotating mesh (off the axis with its wall map) and the thesis'
+        // travelling wave; otherwise the thesis' deforming mesh.
+        if std::env::var("MOTION").as_deref() == Ok("rigid-rotation") {
+            case.ale.motion = helisim::case::AleMotion::RigidRotation;
+            case.solver.tail_model = helisim::case::TailModel::TravellingWave;
+        } else {
+            case.ale.motion = helisim::case::AleMotion::Wave;
+        }
         let run = match AleCase::new(&case) {
             Ok(r) => r,
             Err(e) => {

@@ -550,7 +550,8 @@ impl Default for SolverSettings {
 pub enum AleMotion {
     /// The thesis' model: a straight reference cylinder deformed by the travelling wave.
     Wave,
-    /// The whole mesh of a true helical tail turning with it (on the channel axis only).
+    /// The whole mesh turning with the tail (its form from `solver.tail_model`); off the channel
+    /// axis with the radial map that keeps the wall in place (`ale::motion::WallMap`).
     RigidRotation,
 }
 
@@ -881,13 +882,6 @@ impl Case {
                 "ale.tip_box",
                 ale.tip_box,
                 format!("> 0 and < {behind:.3} (the channel behind the tail)"),
-            ));
-        }
-        if ale.motion == AleMotion::RigidRotation && self.placement.offset != 0.0 {
-            return Err(CaseError::range(
-                "ale.motion",
-                "rigid-rotation",
-                "\"wave\" off the channel axis (a mesh turning about the swimmer axis would move the wall)",
             ));
         }
         Ok(())

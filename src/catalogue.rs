@@ -232,7 +232,7 @@ pub fn render(case: &Case) -> String {
     let a = &c.ale;
     s.push_str("[ale]   # transient ALE Navier-Stokes (`helisim ale`)\n");
     s.push_str(&format!(
-        "motion = {:?}   # wave (thesis: straight cylinder deformed) | rigid-rotation (mesh turns with the tail; on the axis only; tail kinematics from solver.tail_model)\n",
+        "motion = {:?}   # wave (thesis: straight cylinder deformed) | rigid-rotation (mesh turns with the tail; off the axis with a radial wall map; tail kinematics from solver.tail_model)\n",
         kebab(&a.motion)
     ));
     s.push_str(&format!("steps_per_revolution = {}\n", a.steps_per_revolution));

@@ -137,7 +137,9 @@ enum Command {
     /// Transient ALE Navier-Stokes: the thesis' CFD method, from rest over `ale.revolutions`.
     ///
     /// Meshes the reference geometry (the thesis' straight tail cylinder for `ale.motion = wave`,
-    /// the true helix for `rigid-rotation`), moves it with the prescribed mesh motion, and steps
+    /// the tail of `solver.tail_model` for `rigid-rotation`: the whole mesh turns with the tail,
+    /// off the channel axis with a radial map that keeps the wall in place — use 16 steps per
+    /// revolution there), moves it with the prescribed mesh motion, and steps
     /// Navier-Stokes (BDF2, mu* = 1/Re from the case's fluid and frequency) with the swimmer's
     /// forward speed U and body rate Omega solved implicitly at every step. Prints a progress
     /// line per step (U*, Omega*, Q*, mesh quality); writes DIR/series.csv (every step),
@@ -229,7 +231,9 @@ enum PresetArg {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum AleMotionArg {
+    /// The thesis' deformation of a straight tail cylinder.
     Wave,
+    /// The whole mesh turning with the tail (off the axis with the wall map).
     RigidRotation,
 }
 

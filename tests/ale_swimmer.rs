@@ -11,7 +11,11 @@ use crate::util::{load, rel};
 /// B3 on the channel-1 axis in a shortened channel (length 16: the comparison is on one mesh,
 /// so the channel length only has to be the same for both methods), coarse preset.
 fn short_b3(motion: AleMotion) -> helisim::case::Case {
-    let mut c = load("channel1-center", "B3");
+    short_b3_in("channel1-center", motion)
+}
+
+fn short_b3_in(set: &str, motion: AleMotion) -> helisim::case::Case {
+    let mut c = load(set, "B3");
     c.channel.length = 16.0;
     c.mesh.preset = helisim::case::MeshPreset::Coarse;
     c.ale.motion = motion;
@@ -21,8 +25,15 @@ fn short_b3(motion: AleMotion) -> helisim::case::Case {
 
 #[test]
 fn ale_without_inertia_is_the_quasi_steady_mobility_on_the_same_mesh() {
-    for motion in [AleMotion::RigidRotation, AleMotion::Wave] {
-        let case = short_b3(motion);
+    // Off the axis: the rotating mesh with its wall map and the thesis' travelling wave (the
+    // mesh slides along the tail), whose mesh deforms outside the body's radius.
+    let mut off = short_b3_in("channel1-offcenter", AleMotion::RigidRotation);
+    off.solver.tail_model = helisim::case::TailModel::TravellingWave;
+    for (label, case) in [
+        ("rotating", short_b3(AleMotion::RigidRotation)),
+        ("deforming", short_b3(AleMotion::Wave)),
+        ("rotating off-centre", off),
+    ] {
         let mut run = AleCase::new(&case).unwrap();
         // Stokes limit: no fluid or swimmer inertia; every step is then a Stokes solve.
         run.settings.rho = 0.0;
@@ -42,20 +53,18 @@ fn ale_without_inertia_is_the_quasi_steady_mobility_on_the_same_mesh() {
         let mesh = mesh.unwrap();
         let t = samples[0].t;
         let chi = case.tail.helix().handedness().chi();
-        let helix = match &run.motion.kind {
-            helisim::ale::MotionKind::Wave { helix, .. } => Some(helix.rotated(run.motion.tail_rate * t)),
-            _ => None,
-        };
+        let helix = helisim::ale::swimmer::travelling_wave(&case)
+            .then(|| run.reference_helix.rotated(run.motion.tail_rate * t));
         let tail = helix.as_ref().map_or(TailMotion::RigidRotation, TailMotion::TravellingWave);
         let qs = free_swimming_with(&mesh, chi, tail).unwrap();
         let s = samples[0];
         println!(
-            "{motion:?}: ALE U* {:.6e} Omega* {:.6} Q* {:.5e}; quasi-steady {:.6e} {:.6} {:.5e}",
+            "{label}: ALE U* {:.6e} Omega* {:.6} Q* {:.5e}; quasi-steady {:.6e} {:.6} {:.5e}",
             s.u_star, s.omega_star, s.q_star, qs.u_star, qs.omega_star, qs.q_star
         );
-        assert!(rel(s.u_star, qs.u_star).abs() < 1e-6, "{motion:?} U");
-        assert!(rel(s.omega_star, qs.omega_star).abs() < 1e-6, "{motion:?} Omega");
-        assert!(rel(s.q_star, qs.q_star).abs() < 1e-5, "{motion:?} Q");
+        assert!(rel(s.u_star, qs.u_star).abs() < 1e-6, "{label} U");
+        assert!(rel(s.omega_star, qs.omega_star).abs() < 1e-6, "{label} Omega");
+        assert!(rel(s.q_star, qs.q_star).abs() < 1e-5, "{label} Q");
     }
 }
 

@@ -116,6 +116,7 @@ fn out_of_range_ale_settings_name_the_field_and_the_range() {
         let e = error_of(&with(section));
         assert_one_line_naming(&e, &[field, range]);
     }
+    // Off the axis the rotating mesh maps the turned wall back (ale::motion::WallMap): accepted.
     let off = format!("{}\n[placement]\noffset = 0.4\n", with("motion = \"rigid-rotation\""));
-    assert_one_line_naming(&error_of(&off), &["ale.motion", "off the channel axis"]);
+    assert!(Case::from_toml_str(&off, "off").is_ok());
 }

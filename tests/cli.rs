@@ -232,7 +232,9 @@ fn ale_writes_series_snapshots_and_a_checkpoint_and_restarts_from_it() {
 }
 
 #[test]
-fn ale_rejects_a_rotating_mesh_off_the_axis() {
+fn ale_rejects_an_out_of_range_override_before_meshing() {
+    // (A rotating mesh off the axis was refused here until it got its wall map; it is a valid
+    // run now, so the bad input is an override out of range.)
     let dir = crate::util::tempdir();
     let out = dir.path().join("out");
     let case = crate::util::case_path("channel1-offcenter", "B3");
@@ -241,11 +243,13 @@ fn ale_rejects_a_rotating_mesh_off_the_axis() {
         case.to_str().unwrap(),
         "--motion",
         "rigid-rotation",
+        "--steps-per-revolution",
+        "2",
         "--out",
         out.to_str().unwrap(),
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("ale.motion") && err.contains("off the channel axis"), "{err}");
+    assert!(err.contains("ale.steps_per_revolution") && err.contains("4 to 100000"), "{err}");
     assert!(!out.exists());
 }

@@ -1,6 +1,10 @@
-"""Off-centre ALE runs (thesis' deforming mesh) against the quasi-steady travelling-wave sweep and COMSOL.
+"""Off-centre ALE runs against the quasi-steady travelling-wave sweep, COMSOL and each other.
 
     python3 docs/ale/offcenter_table.py docs/ale/runs/channel1-offcenter-*-result.json
+
+The runs are the thesis' deforming mesh ("deforming") or the rotating mesh with its wall map
+("rotating"), both with the thesis' tail model; where a robot has both at the same steps per
+revolution, "vs other mesh" is the difference of this run's U* (Omega*) from the other's.
 
 Each argument is a `helisim ale` result.json: U*, Omega*, Q* averaged over the last revolution, min and
 max in `last_revolution`. The quasi-steady reference is the 4-phase travelling-wave record of the
@@ -29,18 +33,25 @@ def main():
     com = {r["robot"]: r for r in csv.DictReader(open(os.path.join(ROOT, "cases/reference/comsol_channel1_offcenter.csv")))}
     runs = sorted((json.load(open(p)) for p in sys.argv[1:]), key=lambda r: r["case"])
     print("| robot | U* ALE avg [min, max] | vs q.-s. | COMSOL U* avg [min, max] | vs COMSOL | Omega* ALE | vs q.-s. "
-          "| Q* ALE | vs q.-s. | COMSOL X1 | vs COMSOL | min deformed dihedral | s/step | wall | peak RSS |")
-    print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| Q* ALE | vs q.-s. | COMSOL X1 | vs COMSOL | mesh | steps/rev | vs other mesh U* (Omega*) "
+          "| min deformed dihedral | s/step | wall | peak RSS |")
+    print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
+    motion = lambda r: "rotating" if "rotating" in r["model"] else "deforming"
+    runs.sort(key=lambda r: (r["case"], r["steps_per_revolution"], motion(r)))
     for r in runs:
         # Records before 2026-12-15 spell the keys in lower case.
         lr = {k.lower(): v for k, v in r["last_revolution"].items()}
         q, c = qs[r["case"]], com[r["case"]]
         u, w, qq = r["U_star"], r["Omega_star"], -r["Q_star"]
         cu = float(c["U_avg"])
+        other = [o for o in runs if o["case"] == r["case"] and motion(o) != motion(r)
+                 and o["steps_per_revolution"] == r["steps_per_revolution"]]
+        vs = (f"{pct(u, other[0]['U_star'])} ({pct(w, other[0]['Omega_star'])})" if other else "")
         print(f"| {r['case']} | {u:.4e} [{lr['u_star']['min']:.3e}, {lr['u_star']['max']:.3e}] | {pct(u, q['U_star'])} "
               f"| {cu:.2e} [{float(c['U_min']):.2e}, {float(c['U_max']):.2e}] | {pct(u, cu)} "
               f"| {w:.4f} | {pct(w, q['Omega_star'])} | {qq:.3e} | {pct(qq, -q['Q_star'])} "
-              f"| {float(c['X1_avg']):.2e} | {pct(qq, float(c['X1_avg']))} | {r['deformed_min_dihedral_deg']:.1f} deg "
+              f"| {float(c['X1_avg']):.2e} | {pct(qq, float(c['X1_avg']))} | {motion(r)} | {r['steps_per_revolution']} | {vs} "
+              f"| {r['deformed_min_dihedral_deg']:.1f} deg "
               f"| {r['seconds_per_step_mean']:.1f} | {r['total_seconds']:.0f} s | {r['peak_rss_mb'] / 1024:.1f} GB |")
 
 

@@ -14,5 +14,5 @@ pub mod output;
 pub mod swimmer;
 pub mod transient;
 
-pub use motion::{Accordion, MeshMotion, MotionKind};
+pub use motion::{Accordion, MeshMotion, MotionKind, WallMap};
 pub use transient::{AleFlow, AleSettings, AleState, FreeSwimmer, Motion, Scheme, StepReport};

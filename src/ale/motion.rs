@@ -34,8 +34,26 @@
 //! with `U = dx_sw/dt`. On the tail (`tail = 1`, `sw = 1`) the mesh velocity is the material
 //! velocity of the tail: the fluid's no-slip value there.
 //!
-//! The rigid-rotation mode turns the whole mesh of a *true helical* tail with the tail about
-//! the swimmer axis — only meaningful on the channel axis, where the wall maps onto itself.
+//! The rigid-rotation mode turns the whole mesh with the tail about the swimmer axis. On the
+//! channel axis the wall maps onto itself. **Off the axis** the turned wall would leave the
+//! channel, so outside the body's radius `r_i` every radial line about the swimmer axis is
+//! stretched to put it back ([`WallMap`]): in polar coordinates `(r, theta)` about the swimmer
+//! axis, a reference point `(r, theta_0)` goes to `theta = theta_0 + w_t t` and
+//!
+//! ```text
+//! r' = r                                                   (r <= r_i)
+//! r' = r + phi(xi) (w(theta) - w(theta_0)),  xi = (r - r_i) / (w(theta_0) - r_i)   (r > r_i)
+//! ```
+//!
+//! with `w(theta)` the distance from the swimmer axis to the wall in the direction `theta`, so the
+//! reference wall `r = w(theta_0)` lands on the wall `r' = w(theta)` at every instant, the body and
+//! the tail (inside `r_i`) turn rigidly and never deform, and the motion is periodic: after a
+//! revolution every node is back where it started. The blend `phi` rises from 0 with zero slope
+//! (quadratic over the first 30 % of the annulus, then linear: [`wall_blend`]), so the map is
+//! smooth across `r_i`. Its velocity at fixed `X` is `dr'/dt = phi(xi) w'(theta) w_t` radially and
+//! `r' w_t` around. The radial stretch `1 + phi'(xi) (w(theta) - w(theta_0)) / (w(theta_0) - r_i)`
+//! lies within 0.33..2.5 for the thesis' 0.4 offset in channel 1; the tail's root — where the thesis' deformation of a straight
+//! cylinder inverts elements for the C robots and B6 — is inside `r_i` and does not deform at all.
 
 use meshing::Helix;
 
@@ -56,9 +74,12 @@ pub enum MotionKind {
         /// Length of the taper of `env_x` beyond the tail's tip.
         tip_box: f64,
     },
-    /// The whole mesh turning rigidly with the tail about the swimmer axis (true helix, on the
-    /// channel axis only).
-    RigidRotation,
+    /// The whole mesh turning rigidly with the tail about the swimmer axis; off the channel axis
+    /// with the radial wall map outside the body's radius (see the module docs).
+    RigidRotation {
+        /// `None` on the channel axis.
+        wall: Option<WallMap>,
+    },
     /// No deformation apart from the accordion (for verification).
     None,
 }
@@ -85,6 +106,70 @@ impl Accordion {
         } else {
             0.0
         }
+    }
+}
+
+/// Off the channel axis: the radial stretch about the swimmer axis that takes the turned
+/// channel wall back onto the wall (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallMap {
+    /// Channel radius.
+    pub channel_radius: f64,
+    /// The channel axis's `(y, z)` relative to the swimmer axis.
+    pub channel_centre: [f64; 2],
+    /// Inside this radius about the swimmer axis the mesh turns rigidly (the body's radius, so
+    /// that body and tail never deform); it must be less than the smallest wall distance.
+    pub inner_radius: f64,
+}
+
+impl WallMap {
+    /// The distance `w` from the swimmer axis to the wall in the direction `theta`, and
+    /// `dw/dtheta`: the positive root of `|w u - c|^2 = R^2`, `u = (cos theta, sin theta)`, i.e.
+    /// `w = b + sqrt(b^2 + R^2 - |c|^2)` with `b = u . c`.
+    pub fn wall_distance(&self, theta: f64) -> (f64, f64) {
+        let (s, c) = theta.sin_cos();
+        let [cy, cz] = self.channel_centre;
+        let b = c * cy + s * cz;
+        let db = -s * cy + c * cz;
+        let q = (b * b + self.channel_radius.powi(2) - cy * cy - cz * cz).sqrt();
+        (b + q, db * (1.0 + b / q))
+    }
+
+    /// Position and velocity (in the plane, about the swimmer axis) at time `t` of the reference
+    /// point `(y, z)` for a rotation angle `a = w_t t` at rate `w_t`.
+    fn apply(&self, y: f64, z: f64, a: f64, rate: f64) -> ([f64; 2], [f64; 2]) {
+        let r = y.hypot(z);
+        let theta0 = z.atan2(y);
+        let theta = theta0 + a;
+        let (s, c) = theta.sin_cos();
+        let ri = self.inner_radius;
+        let (r1, dr1) = if r <= ri {
+            (r, 0.0)
+        } else {
+            let (w0, _) = self.wall_distance(theta0);
+            let (w, dw) = self.wall_distance(theta);
+            let f = wall_blend((r - ri) / (w0 - ri));
+            (r + f * (w - w0), f * dw * rate)
+        };
+        let e_r = [c, s];
+        let e_t = [-s, c];
+        ([r1 * e_r[0], r1 * e_r[1]], [dr1 * e_r[0] + r1 * rate * e_t[0], dr1 * e_r[1] + r1 * rate * e_t[1]])
+    }
+}
+
+/// Fraction of the annulus `r_i < r < w` over which the wall map's blend starts smoothly.
+const WALL_BLEND_START: f64 = 0.3;
+
+/// The wall map's blend `phi(xi)` from the body's radius (`xi = 0`, `phi = 0`) to the wall
+/// (`xi = 1`, `phi = 1`): quadratic with zero slope up to [`WALL_BLEND_START`], linear beyond.
+/// A linear blend has a kink at `r_i` which bent the exactly placed mid-nodes of the curved
+/// elements at the nose into inversion (A2 off-centre: curved Jacobian ratio -0.025 at t = 0.44).
+fn wall_blend(xi: f64) -> f64 {
+    let (e, slope) = (WALL_BLEND_START, 1.0 / (1.0 - 0.5 * WALL_BLEND_START));
+    if xi < e {
+        0.5 * slope * xi * xi / e
+    } else {
+        slope * (xi - 0.5 * e)
     }
 }
 
@@ -143,7 +228,11 @@ impl MeshMotion {
         let a = self.tail_rate * t;
         let (s, c) = (a.sin(), a.cos());
         let mut p = match &self.kind {
-            MotionKind::RigidRotation => [x[0], c * x[1] - s * x[2], s * x[1] + c * x[2]],
+            MotionKind::RigidRotation { wall: None } => [x[0], c * x[1] - s * x[2], s * x[1] + c * x[2]],
+            MotionKind::RigidRotation { wall: Some(map) } => {
+                let ([y, z], _) = map.apply(x[1], x[2], a, self.tail_rate);
+                [x[0], y, z]
+            }
             MotionKind::Wave { .. } => {
                 let (w, d) = self.tail_weight(x);
                 [x[0], x[1] + w * (c * d[0] - s * d[1]), x[2] + w * (s * d[0] + c * d[1])]
@@ -160,7 +249,11 @@ impl MeshMotion {
         let a = self.tail_rate * t;
         let (s, c) = (a.sin(), a.cos());
         let mut v = match &self.kind {
-            MotionKind::RigidRotation => spin(self.tail_rate, self.position(x, t, 0.0)),
+            MotionKind::RigidRotation { wall: None } => spin(self.tail_rate, self.position(x, t, 0.0)),
+            MotionKind::RigidRotation { wall: Some(map) } => {
+                let (_, [vy, vz]) = map.apply(x[1], x[2], a, self.tail_rate);
+                [0.0, vy, vz]
+            }
             MotionKind::Wave { .. } => {
                 let (w, d) = self.tail_weight(x);
                 let dt = [0.0, w * (c * d[0] - s * d[1]), w * (s * d[0] + c * d[1])];
@@ -189,8 +282,15 @@ mod tests {
 
     #[test]
     fn velocity_is_the_time_derivative_of_position() {
-        for m in [wave(), MeshMotion { kind: MotionKind::RigidRotation, ..wave() }] {
-            for x in [[-2.3, 0.03, -0.02], [-1.1, 0.4, 0.7], [-5.3, 0.1, 0.0], [2.0, 0.5, 0.1], [-15.0, 1.0, 0.2]] {
+        for m in [wave(), MeshMotion { kind: MotionKind::RigidRotation { wall: None }, ..wave() }, off_axis()] {
+            for x in [
+                [-2.3, 0.03, -0.02],
+                [-1.1, 0.4, 0.7],
+                [-5.3, 0.1, 0.0],
+                [2.0, 0.5, 0.1],
+                [-15.0, 1.0, 0.2],
+                [1.0, -1.1, 0.9],
+            ] {
                 let (t, h, xs, u) = (0.37, 1e-6, 0.05, 0.02);
                 let p1 = m.position(x, t + h, xs + u * h);
                 let p0 = m.position(x, t - h, xs - u * h);
@@ -198,6 +298,56 @@ mod tests {
                 for i in 0..3 {
                     assert!(((p1[i] - p0[i]) / (2.0 * h) - v[i]).abs() < 1e-6, "{x:?} {i}");
                 }
+            }
+        }
+    }
+
+    /// Channel 1 with the swimmer 0.4 off its axis (towards -z: the channel axis at z = +0.4).
+    fn off_axis() -> MeshMotion {
+        let wall = WallMap { channel_radius: 1.8, channel_centre: [0.0, 0.4], inner_radius: 0.79 };
+        MeshMotion { kind: MotionKind::RigidRotation { wall: Some(wall) }, ..wave() }
+    }
+
+    #[test]
+    fn off_axis_rotation_keeps_the_wall_turns_the_swimmer_rigidly_and_is_periodic() {
+        let m = off_axis();
+        let on_wall = |p: V3| (p[1].hypot(p[2] - 0.4) - 1.8).abs();
+        for k in 0..12 {
+            let theta0 = 0.5 * k as f64;
+            // A reference wall point, and one inside the body's radius.
+            let wall = [-3.0, 0.0, 0.0];
+            let (s0, c0) = f64::sin_cos(theta0);
+            let MotionKind::RigidRotation { wall: Some(map) } = m.kind else { unreachable!() };
+            let w0 = map.wall_distance(theta0).0;
+            let xw = [wall[0], w0 * c0, w0 * s0];
+            assert!(on_wall(xw) < 1e-12);
+            let xi = [1.0, 0.6 * c0, 0.6 * s0];
+            for t in [0.1, 0.37, 0.5, 0.81] {
+                assert!(on_wall(m.position(xw, t, 0.0)) < 1e-12, "wall point {theta0} at {t}");
+                // The wall velocity is tangential (the wall slides along itself).
+                let (p, v) = (m.position(xw, t, 0.0), m.velocity(xw, t, 0.0));
+                let n = [p[1], p[2] - 0.4];
+                assert!((n[0] * v[1] + n[1] * v[2]).abs() < 1e-9);
+                let a = m.tail_rate * t;
+                let pi = m.position(xi, t, 0.0);
+                let turned = [xi[1] * a.cos() - xi[2] * a.sin(), xi[1] * a.sin() + xi[2] * a.cos()];
+                assert!((pi[1] - turned[0]).abs() < 1e-12 && (pi[2] - turned[1]).abs() < 1e-12);
+            }
+            // One revolution brings every point back.
+            for x in [xw, xi, [0.0, 1.1 * c0, 1.1 * s0]] {
+                let p = m.position(x, 1.0, 0.0);
+                assert!((p[1] - x[1]).abs() < 1e-12 && (p[2] - x[2]).abs() < 1e-12);
+            }
+        }
+        // On the axis the map is the identity: the same motion as the plain rotation.
+        let centred = WallMap { channel_radius: 1.8, channel_centre: [0.0, 0.0], inner_radius: 0.79 };
+        let a = MeshMotion { kind: MotionKind::RigidRotation { wall: Some(centred) }, ..wave() };
+        let b = MeshMotion { kind: MotionKind::RigidRotation { wall: None }, ..wave() };
+        for x in [[0.0, 1.3, -0.4], [-2.0, 0.3, 0.2]] {
+            let (p, q) = (a.position(x, 0.3, 0.0), b.position(x, 0.3, 0.0));
+            let (u, v) = (a.velocity(x, 0.3, 0.0), b.velocity(x, 0.3, 0.0));
+            for i in 0..3 {
+                assert!((p[i] - q[i]).abs() < 1e-12 && (u[i] - v[i]).abs() < 1e-12);
             }
         }
     }

@@ -16,7 +16,7 @@ use meshing::mesh::markers;
 use meshing::swimmer::MeshReport;
 use meshing::TetMesh;
 
-use super::motion::{Accordion, MeshMotion, MotionKind};
+use super::motion::{Accordion, MeshMotion, MotionKind, WallMap};
 use super::transient::{AleError, AleFlow, AleSettings, AleState, BoundaryPoint, FreeSwimmer};
 use crate::case::{AleMotion, Case, Nose, TailModel};
 use crate::swimming::{self, FreeSwimming, TailMotion};
@@ -77,7 +77,14 @@ pub fn mesh_motion(case: &Case, d: &SwimmerDomain) -> MeshMotion {
             outer_radius: case.ale.outer_radius_of(case),
             tip_box: case.ale.tip_box,
         },
-        AleMotion::RigidRotation => MotionKind::RigidRotation,
+        AleMotion::RigidRotation => MotionKind::RigidRotation {
+            // Off the axis, the turned wall is mapped back onto the channel outside the body.
+            wall: (d.offset != 0.0).then_some(WallMap {
+                channel_radius: d.channel_radius,
+                channel_centre: [0.0, d.offset],
+                inner_radius: d.body_radius,
+            }),
+        },
     };
     MeshMotion { kind, accordion: Accordion { ends, swimmer }, tail_rate: tail_rate(case) }
 }

@@ -47,8 +47,9 @@ pub trait Motion: Sync {
     fn position(&self, x: V3, t: f64, x_sw: f64) -> V3;
     /// Mesh velocity at time `t` of the reference point `x`, the swimmer moving at `u_sw`.
     fn velocity(&self, x: V3, t: f64, u_sw: f64) -> V3;
-    /// If the whole mesh turns rigidly about x at this rate (apart from the accordion), the
-    /// factorisation can be turned with it.
+    /// If the mesh turns about x at this rate (apart from the accordion and, off the channel
+    /// axis, the wall map), the factorisation can be turned with it: exactly for a rigid
+    /// rotation, as a preconditioner that ignores the wall map's deformation otherwise.
     fn rigid_rotation_rate(&self) -> Option<f64> {
         None
     }
@@ -62,7 +63,7 @@ impl Motion for super::motion::MeshMotion {
         super::motion::MeshMotion::velocity(self, x, t, u_sw)
     }
     fn rigid_rotation_rate(&self) -> Option<f64> {
-        matches!(self.kind, super::motion::MotionKind::RigidRotation).then_some(self.tail_rate)
+        matches!(self.kind, super::motion::MotionKind::RigidRotation { .. }).then_some(self.tail_rate)
     }
 }
 
