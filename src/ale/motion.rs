@@ -135,8 +135,8 @@ impl WallMap {
         (b + q, db * (1.0 + b / q))
     }
 
-    /// Position and velocity (in the plane, about the swimmer axis) at time `t` of the reference
-    /// point `(y, z)` for a rotation angle `a = w_t t` at rate `w_t`.
+    /// Position and velocity (in the plane, about the swimmer axis) of the reference point
+    /// `(y, z)` once the mesh has turned by the angle `a = w_t t` at the rate `w_t`.
     fn apply(&self, y: f64, z: f64, a: f64, rate: f64) -> ([f64; 2], [f64; 2]) {
         let r = y.hypot(z);
         let theta0 = z.atan2(y);
@@ -339,6 +339,11 @@ mod tests {
                 assert!((p[1] - x[1]).abs() < 1e-12 && (p[2] - x[2]).abs() < 1e-12);
             }
         }
+        // The blend starts flat and is smooth where its two pieces meet (a kink bent curved
+        // elements into inversion), and reaches the wall.
+        let slope = |x: f64| (wall_blend(x + 1e-7) - wall_blend(x - 1e-7)) / 2e-7;
+        assert!(wall_blend(0.0) == 0.0 && slope(1e-7).abs() < 1e-6 && (wall_blend(1.0) - 1.0).abs() < 1e-15);
+        assert!((slope(WALL_BLEND_START - 1e-6) - slope(WALL_BLEND_START + 1e-6)).abs() < 1e-4);
         // On the axis the map is the identity: the same motion as the plain rotation.
         let centred = WallMap { channel_radius: 1.8, channel_centre: [0.0, 0.0], inner_radius: 0.79 };
         let a = MeshMotion { kind: MotionKind::RigidRotation { wall: Some(centred) }, ..wave() };
