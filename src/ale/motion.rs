@@ -52,8 +52,9 @@
 //! (quadratic over the first 30 % of the annulus, then linear: [`wall_blend`]), so the map is
 //! smooth across `r_i`. Its velocity at fixed `X` is `dr'/dt = phi(xi) w'(theta) w_t` radially and
 //! `r' w_t` around. The radial stretch `1 + phi'(xi) (w(theta) - w(theta_0)) / (w(theta_0) - r_i)`
-//! lies within 0.33..2.5 for the thesis' 0.4 offset in channel 1; the tail's root — where the thesis' deformation of a straight
-//! cylinder inverts elements for the C robots and B6 — is inside `r_i` and does not deform at all.
+//! lies within 0.33..2.5 for the thesis' 0.4 offset in channel 1; the tail's root — where the
+//! thesis' deformation of a straight cylinder inverts elements for the C robots and B6 — is
+//! inside `r_i` and does not deform at all.
 
 use meshing::Helix;
 
@@ -311,15 +312,14 @@ mod tests {
     #[test]
     fn off_axis_rotation_keeps_the_wall_turns_the_swimmer_rigidly_and_is_periodic() {
         let m = off_axis();
+        let MotionKind::RigidRotation { wall: Some(map) } = m.kind else { unreachable!() };
         let on_wall = |p: V3| (p[1].hypot(p[2] - 0.4) - 1.8).abs();
         for k in 0..12 {
             let theta0 = 0.5 * k as f64;
             // A reference wall point, and one inside the body's radius.
-            let wall = [-3.0, 0.0, 0.0];
             let (s0, c0) = f64::sin_cos(theta0);
-            let MotionKind::RigidRotation { wall: Some(map) } = m.kind else { unreachable!() };
             let w0 = map.wall_distance(theta0).0;
-            let xw = [wall[0], w0 * c0, w0 * s0];
+            let xw = [-3.0, w0 * c0, w0 * s0];
             assert!(on_wall(xw) < 1e-12);
             let xi = [1.0, 0.6 * c0, 0.6 * s0];
             for t in [0.1, 0.37, 0.5, 0.81] {
