@@ -27,6 +27,12 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
         results.push(fs);
     }
     let (a, b) = (&results[0], &results[1]);
+    // The factorisation is close enough to the matrix that one refinement step reaches
+    // round-off (with the earlier regularisation, delta = 1e-8, B3 took 4-6 steps and GMRES per
+    // right-hand side: src/fem/solver.rs `REGULARISATION_DELTA`).
+    for (steps, residual) in a.solves.iter().chain(&b.solves) {
+        assert!(*steps <= 2 && *residual < 1e-13, "solve took {steps} steps to residual {residual:.2e}");
+    }
     // On the axis the configuration is rotation invariant: only the mesh differs.
     assert!(((a.u_star - b.u_star) / a.u_star).abs() < 0.03, "U* {} vs {}", a.u_star, b.u_star);
     assert!(((a.omega_star - b.omega_star) / a.omega_star).abs() < 0.03, "Omega* {} vs {}", a.omega_star, b.omega_star);

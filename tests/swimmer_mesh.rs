@@ -141,20 +141,33 @@ fn boundary_nodes_lie_on_their_surfaces() {
     assert!((off as f64) < 0.01 * total as f64, "{off} of {total} nodes off the surface");
 }
 
+/// The full sweep; `HELISIM_SWEEP_FORMS` (comma-separated of `helix`, `sheared`, `straight`),
+/// `HELISIM_SWEEP_PRESETS` (`coarse`, `standard`) and `HELISIM_SWEEP_SETS` (case-folder names)
+/// restrict it, e.g. to re-measure one tail form after a change to its sizing.
 #[test]
 #[ignore = "every case file, coarse and standard, all three tail forms: 330 meshes, about 30 minutes"]
 fn swimmer_mesh_full_sweep() {
     use helisim::case::{TailForm, TailModel};
+    let wanted = |var: &str, name: &str| std::env::var(var).map_or(true, |v| v.split(',').any(|w| w.trim() == name));
     let cases = helisim::case::load_cases(&[crate::util::repo().join("cases")]).unwrap();
     let (mut misses, mut reported) = (Vec::new(), Vec::new());
     for (_, mut c) in cases {
-        for preset in [MeshPreset::Coarse, MeshPreset::Standard] {
+        if !wanted("HELISIM_SWEEP_SETS", c.case.set.as_str()) {
+            continue;
+        }
+        for (preset, preset_name) in [(MeshPreset::Coarse, "coarse"), (MeshPreset::Standard, "standard")] {
+            if !wanted("HELISIM_SWEEP_PRESETS", preset_name) {
+                continue;
+            }
             c.mesh.preset = preset;
             for (form, model, name) in [
                 (TailForm::Helix, TailModel::RigidHelix, "helix"),
                 (TailForm::Helix, TailModel::TravellingWave, "sheared"),
                 (TailForm::Straight, TailModel::RigidHelix, "straight"),
             ] {
+                if !wanted("HELISIM_SWEEP_FORMS", name) {
+                    continue;
+                }
                 c.mesh.tail_form = form;
                 c.solver.tail_model = model;
                 let (m, r) = mesh(&c);

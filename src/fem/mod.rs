@@ -15,6 +15,7 @@ pub mod ordering;
 pub mod solver;
 pub mod stokes;
 pub mod taylor_hood;
+pub mod vector_state;
 
 pub use stokes::{Stokes, StokesSolution};
 pub use taylor_hood::TaylorHood;

@@ -27,6 +27,22 @@ pub enum SolverError {
 /// Refinement steps before GMRES takes over.
 const REFINEMENT_STEPS: usize = 5;
 
+/// Dynamic regularisation of the LDL^T, relative to the matrix' largest entry: a pivot smaller
+/// than `REGULARISATION_EPSILON` or of the wrong sign (+1 velocity, -1 pressure) is replaced by
+/// `sign * REGULARISATION_DELTA`. Such pivots can occur where nested dissection eliminates a
+/// pressure before the velocities it couples to (the pressure-pressure block is zero), and the
+/// replacement perturbs the factorised matrix by `delta` there; iterative refinement against the
+/// unperturbed matrix removes that error at the rate `|A^{-1} E|`. Measured on B3 (coarse, 269 294
+/// free DOFs; `HELISIM_SOLVE_DEBUG=1 helisim run cases/channel1-center/B3.toml --preset coarse`):
+/// `delta = 1e-8` needs 4-6 refinement steps and GMRES per right-hand side (solve 4.9 s),
+/// `1e-10` 1-2 steps (2.1 s), `1e-12` (with `epsilon = 1e-14`) and `1e-13` one step, residual
+/// 3e-15 (1.4 s); `1e-6` 23-29 steps (33.5 s). The pivots' growth `1 / delta` stays far from
+/// spoiling the factor at `1e-12` (the residual after one step is at the round-off level), and
+/// GMRES preconditioned by the factor remains the fallback should a matrix need it.
+const REGULARISATION_DELTA: f64 = 1e-12;
+/// See [`REGULARISATION_DELTA`].
+const REGULARISATION_EPSILON: f64 = 1e-14;
+
 /// Statistics of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolveStats {
@@ -80,6 +96,9 @@ impl Ldlt {
         }
         .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
         let l_values = vec![0.0; symbolic.len_val()];
+        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+            eprintln!("symbolic: n {} nnz(A lower) {} nnz(L) {}", a.n, row_idx.len(), symbolic.len_val());
+        }
         let mut s = Self {
             lower_values: vec![0.0; row_idx.len()],
             lower_col_ptr: col_ptr,
@@ -89,7 +108,11 @@ impl Ldlt {
             l_values,
             signs,
         };
+        let t = std::time::Instant::now();
         s.refactor(a)?;
+        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+            eprintln!("numeric {:.2} s", t.elapsed().as_secs_f64());
+        }
         Ok(s)
     }
 
@@ -106,8 +129,8 @@ impl Ldlt {
         let par = Par::rayon(0);
         let reg = LdltRegularization {
             dynamic_regularization_signs: Some(&self.signs),
-            dynamic_regularization_delta: 1e-8 * scale,
-            dynamic_regularization_epsilon: 1e-13 * scale,
+            dynamic_regularization_delta: REGULARISATION_DELTA * scale,
+            dynamic_regularization_epsilon: REGULARISATION_EPSILON * scale,
         };
         let mut mem = MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
         // faer's sparse LDL^T returns a view of the factor (not the count of regularised pivots);
@@ -123,6 +146,7 @@ impl Ldlt {
                 Default::default(),
             )
             .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+        super::vector_state::clear_upper_vector_registers();
         Ok(())
     }
 
@@ -141,6 +165,7 @@ impl Ldlt {
         let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, par));
         let m = MatMut::from_column_major_slice_mut(rhs, n, k);
         ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
+        super::vector_state::clear_upper_vector_registers();
     }
 
     /// Solve `a x = b` with iterative refinement against `a` (the matrix that was factorised).
@@ -200,6 +225,9 @@ impl Ldlt {
             if out.residual >= 1e-9 {
                 return Err(SolverError::NotConverged(out.residual));
             }
+        }
+        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+            eprintln!("solve_many: {stats:?}");
         }
         Ok(xs.into_iter().zip(stats).collect())
     }
