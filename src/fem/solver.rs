@@ -43,6 +43,12 @@ const REGULARISATION_DELTA: f64 = 1e-12;
 /// See [`REGULARISATION_DELTA`].
 const REGULARISATION_EPSILON: f64 = 1e-14;
 
+/// `HELISIM_SOLVE_DEBUG` set: print the factorisation's phases and size and each solve's
+/// refinement steps to stderr (docs/performance.md).
+pub(crate) fn solve_debug() -> bool {
+    std::env::var_os("HELISIM_SOLVE_DEBUG").is_some()
+}
+
 /// Statistics of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolveStats {
@@ -96,7 +102,7 @@ impl Ldlt {
         }
         .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
         let l_values = vec![0.0; symbolic.len_val()];
-        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+        if solve_debug() {
             eprintln!("symbolic: n {} nnz(A lower) {} nnz(L) {}", a.n, row_idx.len(), symbolic.len_val());
         }
         let mut s = Self {
@@ -110,7 +116,7 @@ impl Ldlt {
         };
         let t = std::time::Instant::now();
         s.refactor(a)?;
-        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+        if solve_debug() {
             eprintln!("numeric {:.2} s", t.elapsed().as_secs_f64());
         }
         Ok(s)
@@ -226,7 +232,7 @@ impl Ldlt {
                 return Err(SolverError::NotConverged(out.residual));
             }
         }
-        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+        if solve_debug() {
             eprintln!("solve_many: {stats:?}");
         }
         Ok(xs.into_iter().zip(stats).collect())

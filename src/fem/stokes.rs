@@ -169,7 +169,7 @@ impl<'m> Stokes<'m> {
             }
             Ordering::Amd => None,
         };
-        if std::env::var("HELISIM_SOLVE_DEBUG").is_ok() {
+        if super::solver::solve_debug() {
             eprintln!("assembly {t_assembly:.2} s, ordering {:.2} s", t1.elapsed().as_secs_f64());
         }
         let ldlt = Ldlt::new(&reduced, signs, order)?;
