@@ -1,6 +1,6 @@
 //! Timing of assembly, factorisation and solve on the sphere-in-tube mesh (a/R = 0.3, closed
 //! ends at +-4R), and its drag factor K. `cargo run --release --example solver_timing -- N LAYERS`;
-//! `ORDERING=amd` for faer's AMD; `EXPORT=file.mtx` writes the factorised matrix for
+//! `ORDERING=amd` for faer's AMD; `PRECISION=double` for a double-precision factor; `EXPORT=file.mtx` writes the factorised matrix for
 //! `benches/pardiso_compare.py`.
 use helisim::fem::stokes::Loads;
 use helisim::fem::Stokes;
@@ -16,7 +16,12 @@ fn main() {
     } else {
         Default::default()
     };
-    let s = Stokes::with_ordering(&mesh, 1.0, &[markers::WALL, markers::BODY], true, ordering).unwrap();
+    let precision = if std::env::var("PRECISION").as_deref() == Ok("double") {
+        helisim::fem::solver::FactorPrecision::Double
+    } else {
+        Default::default()
+    };
+    let s = Stokes::with_solver(&mesh, 1.0, &[markers::WALL, markers::BODY], true, ordering, precision).unwrap();
     let t1 = std::time::Instant::now();
     let sol = s
         .solve(&Loads {

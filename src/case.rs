@@ -495,6 +495,63 @@ pub struct MeshSettings {
     /// needs it: a sharp rim is chamfered by the local element size and leaves slivers.
     #[serde(default = "d_rim_fillet")]
     pub rim_fillet: f64,
+    /// Explicit element size at the tail surface, replacing the preset's (length units).
+    #[serde(default)]
+    pub tail_size: Option<f64>,
+    /// Explicit element size at the body surface.
+    #[serde(default)]
+    pub body_size: Option<f64>,
+    /// Explicit element size at the channel wall.
+    #[serde(default)]
+    pub wall_size: Option<f64>,
+    /// Explicit largest element size (far from the swimmer; also the background grid).
+    #[serde(default)]
+    pub far_size: Option<f64>,
+    /// Explicit growth of the size with the distance from a surface.
+    #[serde(default)]
+    pub grading: Option<f64>,
+}
+
+/// Allowed ranges of the explicit mesh sizes `(field, lowest, highest)`. The lower ends keep a
+/// mistyped size from asking for more memory than a workstation has (the element count grows as
+/// the size to the power -3 near the tail: 0.02 is about 1.3 M tetrahedra for B3); the upper ends
+/// keep the filament and the body resolved at all.
+pub const MESH_SIZE_RANGES: [(&str, f64, f64); 5] = [
+    ("mesh.tail_size", 0.02, 0.2),
+    ("mesh.body_size", 0.05, 1.0),
+    ("mesh.wall_size", 0.2, 4.0),
+    ("mesh.far_size", 0.3, 4.0),
+    ("mesh.grading", 0.2, 2.0),
+];
+
+impl MeshSettings {
+    /// The explicit sizes, in the order of [`MESH_SIZE_RANGES`].
+    pub fn explicit_sizes(&self) -> [Option<f64>; 5] {
+        [self.tail_size, self.body_size, self.wall_size, self.far_size, self.grading]
+    }
+
+    /// The mesher's sizes for a tail form: the preset's ([`meshing::swimmer::MeshSizes::preset_for`]),
+    /// with each explicit size in its place. The tail's root takes the tail size. A preset's
+    /// wall size is capped by the far size; an explicit one must not exceed it
+    /// ([`Case::validate`]).
+    pub fn sizes(&self, tail: meshing::geometry::TailShape) -> meshing::swimmer::MeshSizes {
+        use meshing::swimmer::{MeshSizes, Preset};
+        let preset = match self.preset {
+            MeshPreset::Coarse => Preset::Coarse,
+            MeshPreset::Standard => Preset::Standard,
+            MeshPreset::Fine => Preset::Fine,
+        };
+        let mut s = MeshSizes::preset_for(preset, tail);
+        if let Some(t) = self.tail_size {
+            s.tail = t;
+            s.root = t;
+        }
+        s.body = self.body_size.unwrap_or(s.body);
+        s.far = self.far_size.unwrap_or(s.far);
+        s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
+        s.grading = self.grading.unwrap_or(s.grading);
+        s
+    }
 }
 fn d_rim_fillet() -> f64 {
     0.08
@@ -507,7 +564,16 @@ fn d_tail_form() -> TailForm {
 }
 impl Default for MeshSettings {
     fn default() -> Self {
-        Self { preset: d_preset(), tail_form: d_tail_form(), rim_fillet: d_rim_fillet() }
+        Self {
+            preset: d_preset(),
+            tail_form: d_tail_form(),
+            rim_fillet: d_rim_fillet(),
+            tail_size: None,
+            body_size: None,
+            wall_size: None,
+            far_size: None,
+            grading: None,
+        }
     }
 }
 
@@ -770,6 +836,28 @@ impl Case {
                 self.mesh.rim_fillet,
                 format!("0 to {max_fillet} (half the body radius or cylinder length)"),
             ));
+        }
+
+        for ((field, lo, hi), v) in MESH_SIZE_RANGES.iter().zip(self.mesh.explicit_sizes()) {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= *lo && v <= *hi) {
+                    return Err(CaseError::range(field, v, format!("{lo} to {hi}")));
+                }
+            }
+        }
+
+        // Body, wall and far sizes do not depend on the tail form.
+        let sizes = self.mesh.sizes(meshing::geometry::TailShape::Helical);
+        for (field, v) in
+            [("mesh.tail_size", sizes.tail), ("mesh.body_size", sizes.body), ("mesh.wall_size", sizes.wall)]
+        {
+            if v > sizes.far {
+                return Err(CaseError::range(
+                    field,
+                    fmt_num(v),
+                    format!("<= the far-field size {} (mesh.far_size or the preset's)", fmt_num(sizes.far)),
+                ));
+            }
         }
 
         // Geometry before any meshing: the body and the tail must fit in the channel.

@@ -482,6 +482,12 @@ fn run(cli: Cli) -> Result<()> {
             if json {
                 writeln!(o, "{stats}")?;
             } else {
+                let z = helisim::swimming::mesh_sizes(&case);
+                writeln!(
+                    o,
+                    "sizes: tail {} body {} wall {} far {} grading {} ({:?} preset and explicit `mesh.*_size`)",
+                    z.tail, z.body, z.wall, z.far, z.grading, case.mesh.preset
+                )?;
                 writeln!(o, "{}", mesh_table(&report))?;
                 writeln!(o, "wrote {}", out.display())?;
             }
@@ -568,6 +574,7 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
     let [ev, et, eb] = r.errors();
     serde_json::json!({
         "case": case.case.name, "set": case.case.set.as_str(),
+        "sizes": sizes_json(&helisim::swimming::mesh_sizes(case)),
         "tets": q.tets, "nodes": q.nodes, "vertices": q.vertices, "taylor_hood_dofs": r.taylor_hood_dofs,
         "min_dihedral_deg": q.min_dihedral, "max_dihedral_deg": q.max_dihedral,
         "dihedral_histogram_10deg": q.histogram.to_vec(), "min_curved_jacobian_ratio": q.min_jacobian_ratio,
@@ -577,6 +584,12 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
         "tail_edges_around": r.tail_edges_around, "straight_boundary_edges": r.straight_boundary_edges,
         "straightened_edges": r.straightened_edges, "closed_tets_split": r.closed_split, "seconds": r.seconds,
     })
+}
+
+/// The sizes a mesh was made with, for the records: presets alone do not say it once explicit
+/// sizes override them.
+fn sizes_json(z: &meshing::swimmer::MeshSizes) -> serde_json::Value {
+    serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root})
 }
 
 fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
@@ -700,6 +713,7 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         "mesh_seconds": report.seconds, "factor_seconds": fs.seconds.0, "solve_seconds": fs.seconds.1,
         "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak,
         "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
+        "mesh_sizes": sizes_json(&helisim::swimming::mesh_sizes(case)),
         "min_dihedral_deg": report.quality.min_dihedral, "max_dihedral_deg": report.quality.max_dihedral,
         "phases": per_phase.len(), "per_phase": per_phase,
         "U_star_min": u_min, "U_star_max": u_max, "Omega_star_min": w_min, "Omega_star_max": w_max,
@@ -867,6 +881,7 @@ fn ale_case(case: &helisim::case::Case, out: &Path, quasi_steady: bool, restart:
         "tets": q.tets, "dofs": dofs, "mesh_seconds": run.report.seconds,
         "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak_rss_mb(),
         "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
+        "mesh_sizes": sizes_json(&helisim::ale::swimmer::reference_sizes(case, &helisim::ale::swimmer::reference_domain(case))),
         "reference_min_dihedral_deg": q.min_dihedral,
         "deformed_min_dihedral_deg": worst_dihedral, "deformed_min_jacobian": worst_jacobian,
         "quasi_steady": reference.as_ref().map(|r| serde_json::json!({"U_star": r.u_star, "Omega_star": r.omega_star, "Q_star": r.q_star})),

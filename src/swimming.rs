@@ -21,10 +21,10 @@ use std::time::Instant;
 
 use meshing::geometry::{SwimmerDomain, TailShape};
 use meshing::mesh::markers;
-use meshing::swimmer::{MeshSizes, Preset};
+use meshing::swimmer::MeshSizes;
 use meshing::{Envelope, TetMesh};
 
-use crate::case::{Case, MeshPreset, Nose, TailForm};
+use crate::case::{Case, Nose, TailForm};
 use crate::fem::solver::SolverError;
 use crate::fem::stokes::{Loads, Stokes, StokesSolution};
 
@@ -67,13 +67,10 @@ pub fn domain(case: &Case) -> SwimmerDomain {
     }
 }
 
-/// The mesh sizes of the case's preset.
+/// The mesh sizes of the case's tail form: its preset with any explicit sizes
+/// ([`crate::case::MeshSettings::sizes`]).
 pub fn mesh_sizes(case: &Case) -> MeshSizes {
-    MeshSizes::preset(match case.mesh.preset {
-        MeshPreset::Coarse => Preset::Coarse,
-        MeshPreset::Standard => Preset::Standard,
-        MeshPreset::Fine => Preset::Fine,
-    })
+    case.mesh.sizes(domain(case).tail)
 }
 
 /// Force along and torque about x of one unit problem, on the body and on the tail.

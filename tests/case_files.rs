@@ -120,3 +120,28 @@ fn out_of_range_ale_settings_name_the_field_and_the_range() {
     let off = format!("{}\n[placement]\noffset = 0.4\n", with("motion = \"rigid-rotation\""));
     assert!(Case::from_toml_str(&off, "off").is_ok());
 }
+
+#[test]
+fn explicit_mesh_sizes_replace_the_presets_and_are_range_checked() {
+    let with = |section: &str| format!("{MINIMAL_CASE}\n[mesh]\n{section}\n");
+    let helical = meshing::geometry::TailShape::Helical;
+    let preset = Case::from_toml_str(&with("preset = \"coarse\""), "min").unwrap().mesh.sizes(helical);
+    let c = Case::from_toml_str(&with("preset = \"coarse\"\ntail_size = 0.05\ngrading = 0.5"), "min").unwrap();
+    let s = c.mesh.sizes(helical);
+    assert_eq!((s.tail, s.root, s.grading), (0.05, 0.05, 0.5));
+    assert_eq!((s.body, s.wall, s.far), (preset.body, preset.wall, preset.far));
+    for (section, field, range) in [
+        ("tail_size = 0.001", "mesh.tail_size", "0.02 to 0.2"),
+        ("body_size = 0", "mesh.body_size", "0.05 to 1"),
+        ("wall_size = nan", "mesh.wall_size", "0.2 to 4"),
+        ("far_size = 10", "mesh.far_size", "0.3 to 4"),
+        ("grading = -1", "mesh.grading", "0.2 to 2"),
+        // Consistent with each other: nothing coarser than the far field.
+        ("wall_size = 2.0", "mesh.wall_size", "<= the far-field size 1"),
+        ("body_size = 0.5\nfar_size = 0.4", "mesh.body_size", "<= the far-field size 0.4"),
+    ] {
+        let e = error_of(&with(section));
+        assert!(matches!(e, CaseError::Range { .. }), "{e}");
+        assert_one_line_naming(&e, &[field, range]);
+    }
+}

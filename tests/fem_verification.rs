@@ -114,3 +114,30 @@ fn solving_load_cases_together_equals_solving_them_one_by_one() {
     }
     assert!(together[2].values.iter().all(|&v| v == 0.0), "zero load, non-zero solution");
 }
+
+/// Mixed-precision refinement: a single-precision factor gives the double-precision solution
+/// (both refined against the same double-precision matrix to the 1e-12 residual), in a few more
+/// steps; the double-precision factor needs at most one (src/fem/solver.rs).
+#[test]
+fn single_precision_factor_gives_the_double_precision_solution() {
+    use helisim::fem::ordering::Ordering;
+    use helisim::fem::solver::FactorPrecision;
+    use helisim::fem::stokes::{Loads, Stokes};
+    use meshing::mesh::markers;
+    let mesh = meshing::structured::sphere_in_closed_tube(0.3, 1.0, 4.0, 4, 8).expect("sphere-in-tube mesh");
+    let drag = |m: u8, _: [f64; 3]| if m == markers::BODY { [1.0, 0.0, 0.0] } else { [0.0; 3] };
+    let loads = Loads { dirichlet: &drag, traction: &[], body_force: None };
+    let solve = |p| {
+        let s = Stokes::with_solver(&mesh, 1.0, &[markers::WALL, markers::BODY], true, Ordering::default(), p)
+            .expect("factorisation");
+        s.solve(&loads).expect("solve")
+    };
+    let (double, single) = (solve(FactorPrecision::Double), solve(FactorPrecision::Single));
+    println!("refinement steps: double {:?}, single {:?}", double.stats, single.stats);
+    assert!(double.stats.refinements <= 1, "{:?}", double.stats);
+    assert!(single.stats.refinements <= 8, "{:?}", single.stats);
+    assert!(single.stats.residual < 1e-12, "{:?}", single.stats);
+    let scale = double.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = double.values.iter().zip(&single.values).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff <= 1e-10 * scale, "max difference {diff:e} (scale {scale:e})");
+}

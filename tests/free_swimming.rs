@@ -18,7 +18,9 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
     for phase in [0.0, 90.0] {
         let mut c = load("channel1-center", "B3");
         c.tail.phase_deg = phase;
-        let (m, r) = swimmer_mesh(&domain(&c), &sizes()).unwrap();
+        // The standard preset: the reaction-traction check below needs it (at the coarse preset
+        // the traction-based U* is 12.7 % above the reaction; docs/validation.md).
+        let (m, r) = swimmer_mesh(&domain(&c), &MeshSizes::preset(Preset::Standard)).unwrap();
         let fs = free_swimming(&m, 1.0).unwrap();
         println!(
             "B3 phase {phase}: U* {:.5e} Omega* {:.5} Q* {:.4e} ({} tets, {} DOFs)",
@@ -27,11 +29,12 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
         results.push(fs);
     }
     let (a, b) = (&results[0], &results[1]);
-    // The factorisation is close enough to the matrix that one refinement step reaches
-    // round-off (with the earlier regularisation, delta = 1e-8, B3 took 4-6 steps and GMRES per
-    // right-hand side: src/fem/solver.rs `REGULARISATION_DELTA`).
+    // The single-precision factor is close enough to the matrix that refinement reaches the
+    // 1e-12 residual in a few steps without GMRES (measured 4-5; with the regularisation
+    // `delta = 1e-6` it took 54-74, most of them GMRES: src/fem/solver.rs
+    // `REGULARISATION_DELTA_SINGLE`).
     for (steps, residual) in a.solves.iter().chain(&b.solves) {
-        assert!(*steps <= 2 && *residual < 1e-13, "solve took {steps} steps to residual {residual:.2e}");
+        assert!(*steps <= 8 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
     }
     // On the axis the configuration is rotation invariant: only the mesh differs.
     assert!(((a.u_star - b.u_star) / a.u_star).abs() < 0.03, "U* {} vs {}", a.u_star, b.u_star);

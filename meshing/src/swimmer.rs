@@ -60,9 +60,35 @@ pub enum Preset {
 pub const PRESET_RATIO: f64 = 1.5;
 
 impl MeshSizes {
-    /// Sizes of a preset.
+    /// Sizes of a preset for the helical tube (and the sheared cylinder).
+    ///
+    /// The standard tail size, 0.055, realises the same background level at the tail as 0.06,
+    /// with which B3's U* is 0.75 % above its Richardson-extrapolated value (0.055: 2.17804e-2
+    /// against 0.06's 2.17910e-2; the old 0.065 was 1.7 % above; docs/validation.md, "Mesh
+    /// convergence"). The bisection background realises sizes in discrete steps: its longest
+    /// edges at the tail surface are 0.072, 0.051 and 0.036 at the coarse, standard and fine tail
+    /// sizes, one step of `sqrt 2` apart, where 0.065 gave 0.0625, almost the coarse level. 0.055
+    /// rather than 0.06: at 0.058-0.062 C1 and B4 off the axis keep elements of 7.4-7.6 and
+    /// 165.8-166.4 degrees.
     pub fn preset(p: Preset) -> Self {
-        let standard = MeshSizes { tail: 0.065, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.065 };
+        Self::scaled(MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055 }, p)
+    }
+
+    /// Sizes of a preset for a tail form: the straight cylinder (the ALE method's reference
+    /// mesh) keeps the standard tail size 0.065 with which the ALE method was verified
+    /// (docs/ale.md); at the helical tube's 0.055-0.062 its flat tip's rim, a crease, is carved
+    /// into elements of 3.5 degrees.
+    pub fn preset_for(p: Preset, tail: TailShape) -> Self {
+        match tail {
+            TailShape::Straight => {
+                Self::scaled(MeshSizes { tail: 0.065, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.065 }, p)
+            }
+            TailShape::Helical | TailShape::Sheared => Self::preset(p),
+        }
+    }
+
+    /// `standard` scaled to a preset (all sizes but the far-field cap).
+    fn scaled(standard: MeshSizes, p: Preset) -> Self {
         let scale = match p {
             Preset::Coarse => PRESET_RATIO,
             Preset::Standard => 1.0,

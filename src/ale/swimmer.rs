@@ -99,7 +99,7 @@ const ROOT_SIZE_PER_RAMP: f64 = 0.125;
 /// straight cylinder is sheared there by `B C`, which a coarser root cannot follow without
 /// inverting.
 pub fn reference_sizes(case: &Case, d: &SwimmerDomain) -> meshing::swimmer::MeshSizes {
-    let mut sizes = swimming::mesh_sizes(case);
+    let mut sizes = case.mesh.sizes(d.tail);
     if case.ale.motion == AleMotion::Wave {
         let ramp = match d.helix.envelope() {
             meshing::Envelope::Exponential { rate } => 1.0 / rate,

@@ -37,7 +37,7 @@ use super::navier_stokes::{StepAssembly, StepCoefficients};
 use crate::fem::assembly::{stokes_pattern, CscMatrix};
 use crate::fem::krylov::gmres;
 use crate::fem::ordering::{expand_to_free_dofs, node_nested_dissection};
-use crate::fem::solver::{Ldlt, SolverError};
+use crate::fem::solver::{FactorPrecision, Ldlt, SolverError};
 use crate::fem::stokes::{boundary_flux, restrict, DirichletDofs};
 use crate::fem::taylor_hood::TaylorHood;
 
@@ -643,7 +643,12 @@ impl<'a> AleFlow<'a> {
                 l.refactor(&self.sym_ff)?;
                 *a = angle;
             }
-            None => self.ldlt = Some((Ldlt::new(&self.sym_ff, self.signs.clone(), self.order.clone())?, angle)),
+            // Double precision: the step's GMRES takes the factor as its preconditioner and was
+            // measured with it (5-6 iterations); single precision is not measured here.
+            None => {
+                let ldlt = Ldlt::new(&self.sym_ff, self.signs.clone(), self.order.clone(), FactorPrecision::Double)?;
+                self.ldlt = Some((ldlt, angle))
+            }
         }
         self.factorisations += 1;
         self.refactor_next = false;

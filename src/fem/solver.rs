@@ -3,6 +3,12 @@
 //! (METIS nested dissection, see [`super::ordering`], or AMD), the symbolic analysis kept for refactorisations with new values, the numeric
 //! factorisation reused for any number of right-hand sides, and iterative refinement against the
 //! unregularised matrix until the relative residual is below `1e-12` (checked on every solve).
+//!
+//! The factor may be stored in single precision ([`FactorPrecision::Single`], mixed-precision
+//! iterative refinement): the matrix, the residuals and the solution stay in double precision, so
+//! the accuracy is that of the `1e-12` residual either way, while the numeric factorisation takes
+//! half the memory and about half the time (its dense kernels are twice as wide in `f32`), at the
+//! price of 4-5 refinement steps instead of one (docs/performance.md has the measurements).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
@@ -24,8 +30,11 @@ pub enum SolverError {
     NotConverged(f64),
 }
 
-/// Refinement steps before GMRES takes over.
+/// Refinement steps before GMRES takes over, with a double-precision factor.
 const REFINEMENT_STEPS: usize = 5;
+/// Refinement steps before GMRES takes over, with a single-precision factor (which needs 4-5,
+/// measured on B3).
+const REFINEMENT_STEPS_SINGLE: usize = 10;
 
 /// Dynamic regularisation of the LDL^T, relative to the matrix' largest entry: a pivot smaller
 /// than `REGULARISATION_EPSILON` or of the wrong sign (+1 velocity, -1 pressure) is replaced by
@@ -42,6 +51,32 @@ const REFINEMENT_STEPS: usize = 5;
 const REGULARISATION_DELTA: f64 = 1e-12;
 /// See [`REGULARISATION_DELTA`].
 const REGULARISATION_EPSILON: f64 = 1e-14;
+/// [`REGULARISATION_DELTA`] for a single-precision factor, whose pivots carry errors of about
+/// `1e-7` relative anyway. Measured on B3 (tail size 0.06, 444 871 free DOFs; refinement steps per
+/// unit problem): `delta = 1e-6` 54-74 (most of them GMRES), `1e-8` 7-9, `1e-9` 4-5, `1e-10` 10-11
+/// (each with `epsilon = delta / 10` or `/ 100`); `epsilon = 1e-13` stops the factorisation at an
+/// exactly zero pivot.
+const REGULARISATION_DELTA_SINGLE: f64 = 1e-9;
+/// See [`REGULARISATION_DELTA_SINGLE`].
+const REGULARISATION_EPSILON_SINGLE: f64 = 1e-10;
+
+/// The floating-point type the numeric factor is stored and applied in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FactorPrecision {
+    /// `f64` throughout: one refinement step settles the mobility problems.
+    Double,
+    /// `f32` factor, `f64` matrix, residuals and solution (mixed-precision refinement): half the
+    /// factor's memory and time (B3, 306 M entries in L: numeric factorisation 19.6 s -> 9.2 s,
+    /// peak memory 5.1 -> 3.9 GB), 4-5 refinement steps.
+    #[default]
+    Single,
+}
+
+/// The numeric factor's values in the chosen precision.
+enum FactorValues {
+    Double(Vec<f64>),
+    Single(Vec<f32>),
+}
 
 /// `HELISIM_SOLVE_DEBUG` set: print the factorisation's phases and size and each solve's
 /// refinement steps to stderr (docs/performance.md).
@@ -66,15 +101,21 @@ pub struct Ldlt {
     lower_take: Vec<usize>,
     lower_values: Vec<f64>,
     symbolic: SymbolicCholesky<usize>,
-    l_values: Vec<f64>,
+    l_values: FactorValues,
     signs: Vec<i8>,
 }
 
 impl Ldlt {
     /// Symbolic analysis of the pattern of `a` (full symmetric storage) and numeric
     /// factorisation of its values; `signs[i]` is the expected sign of pivot `i`; `order`
-    /// (`order[new] = old`) a fill-reducing permutation, or `None` for faer's AMD.
-    pub fn new(a: &CscMatrix, signs: Vec<i8>, order: Option<Vec<usize>>) -> Result<Self, SolverError> {
+    /// (`order[new] = old`) a fill-reducing permutation, or `None` for faer's AMD; `precision`
+    /// that of the stored factor.
+    pub fn new(
+        a: &CscMatrix,
+        signs: Vec<i8>,
+        order: Option<Vec<usize>>,
+        precision: FactorPrecision,
+    ) -> Result<Self, SolverError> {
         let mut col_ptr = Vec::with_capacity(a.n + 1);
         let mut row_idx = Vec::new();
         let mut take = Vec::new();
@@ -101,7 +142,10 @@ impl Ldlt {
             None => factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, Default::default()),
         }
         .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
-        let l_values = vec![0.0; symbolic.len_val()];
+        let l_values = match precision {
+            FactorPrecision::Double => FactorValues::Double(vec![0.0; symbolic.len_val()]),
+            FactorPrecision::Single => FactorValues::Single(vec![0.0; symbolic.len_val()]),
+        };
         if solve_debug() {
             eprintln!("symbolic: n {} nnz(A lower) {} nnz(L) {}", a.n, row_idx.len(), symbolic.len_val());
         }
@@ -131,27 +175,38 @@ impl Ldlt {
         let scale = a.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let n = a.n;
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.lower_col_ptr, None, &self.lower_row_idx);
-        let mat = SparseColMatRef::new(sym, &self.lower_values);
         let par = Par::rayon(0);
-        let reg = LdltRegularization {
-            dynamic_regularization_signs: Some(&self.signs),
-            dynamic_regularization_delta: REGULARISATION_DELTA * scale,
-            dynamic_regularization_epsilon: REGULARISATION_EPSILON * scale,
-        };
-        let mut mem = MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
         // faer's sparse LDL^T returns a view of the factor (not the count of regularised pivots);
         // the refinement against the unregularised matrix in `solve` guards the accuracy.
-        self.symbolic
-            .factorize_numeric_ldlt(
-                &mut self.l_values,
-                mat,
-                Side::Lower,
-                reg,
-                par,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+        match &mut self.l_values {
+            FactorValues::Double(l) => {
+                let mat = SparseColMatRef::new(sym, &self.lower_values);
+                let reg = LdltRegularization {
+                    dynamic_regularization_signs: Some(&self.signs),
+                    dynamic_regularization_delta: REGULARISATION_DELTA * scale,
+                    dynamic_regularization_epsilon: REGULARISATION_EPSILON * scale,
+                };
+                let mut mem =
+                    MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
+                self.symbolic
+                    .factorize_numeric_ldlt(l, mat, Side::Lower, reg, par, MemStack::new(&mut mem), Default::default())
+                    .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+            }
+            FactorValues::Single(l) => {
+                let values: Vec<f32> = self.lower_values.iter().map(|&v| v as f32).collect();
+                let mat = SparseColMatRef::new(sym, &values);
+                let reg = LdltRegularization {
+                    dynamic_regularization_signs: Some(&self.signs),
+                    dynamic_regularization_delta: (REGULARISATION_DELTA_SINGLE * scale) as f32,
+                    dynamic_regularization_epsilon: (REGULARISATION_EPSILON_SINGLE * scale) as f32,
+                };
+                let mut mem =
+                    MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f32>(par, Default::default()));
+                self.symbolic
+                    .factorize_numeric_ldlt(l, mat, Side::Lower, reg, par, MemStack::new(&mut mem), Default::default())
+                    .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+            }
+        }
         super::vector_state::clear_upper_vector_registers();
         Ok(())
     }
@@ -166,11 +221,26 @@ impl Ldlt {
     /// triangular solves read the factor once for all of them, which is most of their cost.
     pub fn apply_inverse_block(&self, rhs: &mut [f64], k: usize) {
         let n = rhs.len() / k.max(1);
-        let ldlt = LdltRef::<'_, usize, f64>::new(&self.symbolic, &self.l_values);
         let par = Par::rayon(0);
-        let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, par));
-        let m = MatMut::from_column_major_slice_mut(rhs, n, k);
-        ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
+        match &self.l_values {
+            FactorValues::Double(l) => {
+                let ldlt = LdltRef::<'_, usize, f64>::new(&self.symbolic, l);
+                let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, par));
+                let m = MatMut::from_column_major_slice_mut(rhs, n, k);
+                ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
+            }
+            FactorValues::Single(l) => {
+                // The residuals being corrected are small but far above f32's underflow.
+                let ldlt = LdltRef::<'_, usize, f32>::new(&self.symbolic, l);
+                let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(k, par));
+                let mut single: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
+                let m = MatMut::from_column_major_slice_mut(&mut single, n, k);
+                ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
+                for (d, &x) in rhs.iter_mut().zip(&single) {
+                    *d = f64::from(x);
+                }
+            }
+        }
         super::vector_state::clear_upper_vector_registers();
     }
 
@@ -195,8 +265,12 @@ impl Ldlt {
         // The first application and a few refinement steps settle most systems; where the
         // regularised factorisation is a poorer approximation, GMRES preconditioned by it converges
         // in fewer solves than continued fixed-point refinement.
-        for step in 0..=REFINEMENT_STEPS {
-            let last = step == REFINEMENT_STEPS;
+        let steps = match self.l_values {
+            FactorValues::Double(_) => REFINEMENT_STEPS,
+            FactorValues::Single(_) => REFINEMENT_STEPS_SINGLE,
+        };
+        for step in 0..=steps {
+            let last = step == steps;
             if active.is_empty() {
                 break;
             }

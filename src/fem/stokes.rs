@@ -29,7 +29,7 @@ use meshing::TetMesh;
 use super::assembly::{assemble_stokes, stokes_pattern, CscMatrix};
 use super::element::{physical_gradients, Rules};
 use super::ordering::{expand_to_free_dofs, node_nested_dissection, Ordering};
-use super::solver::{Ldlt, SolveStats, SolverError};
+use super::solver::{FactorPrecision, Ldlt, SolveStats, SolverError};
 use super::taylor_hood::TaylorHood;
 
 /// A 3-vector.
@@ -141,16 +141,17 @@ impl<'m> Stokes<'m> {
     /// the first pressure DOF is fixed at zero (for problems without any traction boundary,
     /// whose pressure is defined up to a constant).
     pub fn new(mesh: &'m TetMesh, mu: f64, dirichlet: &[Marker], pin_pressure: bool) -> Result<Self, SolverError> {
-        Self::with_ordering(mesh, mu, dirichlet, pin_pressure, Ordering::default())
+        Self::with_solver(mesh, mu, dirichlet, pin_pressure, Ordering::default(), FactorPrecision::default())
     }
 
-    /// As [`Self::new`], with a choice of fill-reducing ordering.
-    pub fn with_ordering(
+    /// As [`Self::new`], with a choice of fill-reducing ordering and of the factor's precision.
+    pub fn with_solver(
         mesh: &'m TetMesh,
         mu: f64,
         dirichlet: &[Marker],
         pin_pressure: bool,
         ordering: Ordering,
+        precision: FactorPrecision,
     ) -> Result<Self, SolverError> {
         let th = TaylorHood::new(mesh);
         let rules = Rules::default();
@@ -172,7 +173,7 @@ impl<'m> Stokes<'m> {
         if super::solver::solve_debug() {
             eprintln!("assembly {t_assembly:.2} s, ordering {:.2} s", t1.elapsed().as_secs_f64());
         }
-        let ldlt = Ldlt::new(&reduced, signs, order)?;
+        let ldlt = Ldlt::new(&reduced, signs, order, precision)?;
         let t_factor = t1.elapsed().as_secs_f64();
         Ok(Self {
             mesh,
