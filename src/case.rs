@@ -513,9 +513,10 @@ pub struct MeshSettings {
 }
 
 /// Allowed ranges of the explicit mesh sizes `(field, lowest, highest)`. The lower ends keep a
-/// mistyped size from asking for more memory than a workstation has (the element count grows as
-/// the size to the power -3 near the tail: 0.02 is about 1.3 M tetrahedra for B3); the upper ends
-/// keep the filament and the body resolved at all.
+/// mistyped size from asking for more memory than a workstation has (B3: 121k tetrahedra and
+/// 4.2 GB at tail size 0.055, 181k and 8.7 GB at 0.035 with a double-precision factor; the
+/// factor grows faster than the element count); the upper ends keep the filament and the body
+/// resolved at all.
 pub const MESH_SIZE_RANGES: [(&str, f64, f64); 5] = [
     ("mesh.tail_size", 0.02, 0.2),
     ("mesh.body_size", 0.05, 1.0),
