@@ -8,7 +8,8 @@
 //! - [`catalogue`]: the thesis' robots as case files;
 //! - [`record`]: the result record every model writes;
 //! - [`compare`] and [`plot`]: side-by-side tables and SVG plots;
-//! - [`atomic`]: writing files without leaving half-written results.
+//! - [`atomic`]: writing files without leaving half-written results;
+//! - [`richardson`]: observed order and extrapolated value of a mesh sequence.
 
 pub mod ale;
 pub mod atomic;
@@ -21,6 +22,7 @@ pub mod quadrature;
 pub mod record;
 pub mod reference;
 pub mod rft;
+pub mod richardson;
 pub mod swimming;
 pub mod validation;
 pub mod vtk;

@@ -80,3 +80,36 @@ fn vorticity_of_a_rigid_rotation_is_twice_the_rate() {
         assert!((c[0] - 2.0 * w).abs() < 1e-9 && c[1].abs() < 1e-9 && c[2].abs() < 1e-9, "{c:?}");
     }
 }
+
+/// Issue 5's mesh-convergence claim: on B3 the three presets (sizes in the ratio 1.5) converge
+/// with an observed order between 1.5 and 5, and the standard preset is within 1 % of the
+/// Richardson-extrapolated U*, Omega*, Q* (docs/validation.md, "Mesh convergence"; about 3
+/// minutes and 7 GB: the fine mesh has 930k DOFs).
+#[test]
+#[ignore = "three B3 meshes up to 930k DOFs: about 3 minutes, 7 GB"]
+fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
+    let c = load("channel1-center", "B3");
+    let chi = c.tail.helix().handedness().chi();
+    let runs: Vec<_> = [Preset::Coarse, Preset::Standard, Preset::Fine]
+        .into_iter()
+        .map(|p| {
+            let (m, r) = swimmer_mesh(&domain(&c), &MeshSizes::preset(p)).unwrap();
+            let fs = free_swimming(&m, chi).unwrap();
+            println!(
+                "{p:?}: {} tets, U* {:.6e} Omega* {:.6} Q* {:.6e}",
+                r.quality.tets, fs.u_star, fs.omega_star, fs.q_star
+            );
+            [fs.u_star, fs.omega_star, fs.q_star]
+        })
+        .collect();
+    for (k, name) in ["U*", "Omega*", "Q*"].iter().enumerate() {
+        let [c, s, f] = [runs[0][k], runs[1][k], runs[2][k]];
+        let r = helisim::richardson::extrapolate(c, s, f, meshing::swimmer::PRESET_RATIO)
+            .unwrap_or_else(|| panic!("{name}: {c} {s} {f} is not a converging sequence"));
+        let (order, limit) = (r.order, r.limit);
+        let off = s / limit - 1.0;
+        println!("{name}: observed order {order:.2}, extrapolated {limit:.6e}, standard {:+.2} %", 100.0 * off);
+        assert!((1.5..5.0).contains(&order), "{name}: observed order {order}");
+        assert!(off.abs() < 0.01, "{name}: standard {:+.2} % from the extrapolated value", 100.0 * off);
+    }
+}

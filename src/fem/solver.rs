@@ -15,6 +15,7 @@ use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LdltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::traits::ComplexField;
 use faer::{Conj, MatMut, Par, Side};
 
 use super::assembly::CscMatrix;
@@ -105,6 +106,42 @@ pub struct Ldlt {
     signs: Vec<i8>,
 }
 
+/// faer's numeric LDL^T of `mat` into `l` with the sign-based regularisation `[delta, epsilon]`.
+fn factorize<T: ComplexField<Real = T>>(
+    symbolic: &SymbolicCholesky<usize>,
+    l: &mut [T],
+    mat: SparseColMatRef<'_, usize, T>,
+    signs: &[i8],
+    [delta, epsilon]: [T; 2],
+    par: Par,
+) -> Result<(), SolverError> {
+    let reg = LdltRegularization {
+        dynamic_regularization_signs: Some(signs),
+        dynamic_regularization_delta: delta,
+        dynamic_regularization_epsilon: epsilon,
+    };
+    let mut mem = MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<T>(par, Default::default()));
+    symbolic
+        .factorize_numeric_ldlt(l, mat, Side::Lower, reg, par, MemStack::new(&mut mem), Default::default())
+        .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+    Ok(())
+}
+
+/// Apply the factor `l` to the `k` columns of `rhs` (`n` rows each) in place.
+fn solve_in_place<T: ComplexField>(
+    symbolic: &SymbolicCholesky<usize>,
+    l: &[T],
+    rhs: &mut [T],
+    n: usize,
+    k: usize,
+    par: Par,
+) {
+    let ldlt = LdltRef::<'_, usize, T>::new(symbolic, l);
+    let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<T>(k, par));
+    let m = MatMut::from_column_major_slice_mut(rhs, n, k);
+    ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
+}
+
 impl Ldlt {
     /// Symbolic analysis of the pattern of `a` (full symmetric storage) and numeric
     /// factorisation of its values; `signs[i]` is the expected sign of pivot `i`; `order`
@@ -179,32 +216,25 @@ impl Ldlt {
         // faer's sparse LDL^T returns a view of the factor (not the count of regularised pivots);
         // the refinement against the unregularised matrix in `solve` guards the accuracy.
         match &mut self.l_values {
-            FactorValues::Double(l) => {
-                let mat = SparseColMatRef::new(sym, &self.lower_values);
-                let reg = LdltRegularization {
-                    dynamic_regularization_signs: Some(&self.signs),
-                    dynamic_regularization_delta: REGULARISATION_DELTA * scale,
-                    dynamic_regularization_epsilon: REGULARISATION_EPSILON * scale,
-                };
-                let mut mem =
-                    MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
-                self.symbolic
-                    .factorize_numeric_ldlt(l, mat, Side::Lower, reg, par, MemStack::new(&mut mem), Default::default())
-                    .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
-            }
+            FactorValues::Double(l) => factorize(
+                &self.symbolic,
+                l,
+                SparseColMatRef::new(sym, &self.lower_values),
+                &self.signs,
+                [REGULARISATION_DELTA * scale, REGULARISATION_EPSILON * scale],
+                par,
+            )?,
             FactorValues::Single(l) => {
                 let values: Vec<f32> = self.lower_values.iter().map(|&v| v as f32).collect();
-                let mat = SparseColMatRef::new(sym, &values);
-                let reg = LdltRegularization {
-                    dynamic_regularization_signs: Some(&self.signs),
-                    dynamic_regularization_delta: (REGULARISATION_DELTA_SINGLE * scale) as f32,
-                    dynamic_regularization_epsilon: (REGULARISATION_EPSILON_SINGLE * scale) as f32,
-                };
-                let mut mem =
-                    MemBuffer::new(self.symbolic.factorize_numeric_ldlt_scratch::<f32>(par, Default::default()));
-                self.symbolic
-                    .factorize_numeric_ldlt(l, mat, Side::Lower, reg, par, MemStack::new(&mut mem), Default::default())
-                    .map_err(|e| SolverError::Factorisation(format!("{e:?}")))?;
+                let reg = [REGULARISATION_DELTA_SINGLE * scale, REGULARISATION_EPSILON_SINGLE * scale];
+                factorize(
+                    &self.symbolic,
+                    l,
+                    SparseColMatRef::new(sym, &values),
+                    &self.signs,
+                    reg.map(|v| v as f32),
+                    par,
+                )?
             }
         }
         super::vector_state::clear_upper_vector_registers();
@@ -223,19 +253,11 @@ impl Ldlt {
         let n = rhs.len() / k.max(1);
         let par = Par::rayon(0);
         match &self.l_values {
-            FactorValues::Double(l) => {
-                let ldlt = LdltRef::<'_, usize, f64>::new(&self.symbolic, l);
-                let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, par));
-                let m = MatMut::from_column_major_slice_mut(rhs, n, k);
-                ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
-            }
+            FactorValues::Double(l) => solve_in_place(&self.symbolic, l, rhs, n, k, par),
             FactorValues::Single(l) => {
                 // The residuals being corrected are small but far above f32's underflow.
-                let ldlt = LdltRef::<'_, usize, f32>::new(&self.symbolic, l);
-                let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(k, par));
                 let mut single: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
-                let m = MatMut::from_column_major_slice_mut(&mut single, n, k);
-                ldlt.solve_in_place_with_conj(Conj::No, m, par, MemStack::new(&mut mem));
+                solve_in_place(&self.symbolic, l, &mut single, n, k, par);
                 for (d, &x) in rhs.iter_mut().zip(&single) {
                     *d = f64::from(x);
                 }
