@@ -22,7 +22,9 @@ pub struct Richardson {
 /// means anything for).
 pub fn extrapolate(coarse: f64, middle: f64, fine: f64, ratio: f64) -> Option<Richardson> {
     let (d1, d2) = (coarse - middle, middle - fine);
-    if !(ratio > 1.0) || d2 == 0.0 || d1 * d2 <= 0.0 || d1.abs() <= d2.abs() {
+    // `ratio` NaN is refused too: the comparison is false.
+    let refined = ratio > 1.0;
+    if !refined || d2 == 0.0 || d1 * d2 <= 0.0 || d1.abs() <= d2.abs() {
         return None;
     }
     let order = (d1 / d2).ln() / ratio.ln();
