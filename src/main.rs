@@ -485,7 +485,7 @@ fn run(cli: Cli) -> Result<()> {
                 let z = helisim::swimming::mesh_sizes(&case);
                 writeln!(
                     o,
-                    "sizes: tail {} body {} wall {} far {} grading {} ({:?} preset and explicit `mesh.*_size`)",
+                    "sizes: tail {} body {} wall {} far {} grading {} (preset {:?}, replaced by any explicit mesh sizes)",
                     z.tail, z.body, z.wall, z.far, z.grading, case.mesh.preset
                 )?;
                 writeln!(o, "{}", mesh_table(&report))?;

@@ -1,12 +1,12 @@
-//! Free swimming by mobility: symmetry checks on a coarse mesh (the thesis comparison is
-//! docs/validation.md).
+//! Free swimming by mobility: symmetry checks (coarse and standard meshes) and the presets' mesh
+//! convergence (ignored; the thesis comparison is docs/validation.md).
 
 use helisim::swimming::{domain, free_swimming};
 use meshing::swimmer::{swimmer_mesh, MeshSizes, Preset};
 
 use crate::util::load;
 
-/// The coarse preset: these tests check symmetries, not converged values. (A coarser mesh has
+/// The coarse preset: the mirror test checks a symmetry, not converged values. (A coarser mesh has
 /// elements poor enough that the LDL^T refinement stalls at a residual of 1e-6.)
 fn sizes() -> MeshSizes {
     MeshSizes::preset(Preset::Coarse)

@@ -54,6 +54,18 @@ fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) -> Vec<String> {
     misses
 }
 
+/// Sort a mesh's target misses: the targets are for the helical tube and the straight
+/// cylinder, which are asserted; the sheared cylinder (the thesis' travelling-wave shape, not one
+/// of the forms) must be valid (asserted in [`check`]) and its misses are reported. Its tail
+/// area is erratic in the size (B3: -0.09 % at tail size 0.0975, -1.05 % at 0.09; docs/meshing.md).
+fn file_misses(case: &Case, missed: Vec<String>, misses: &mut Vec<String>, reported: &mut Vec<String>) {
+    if case.solver.tail_model == helisim::case::TailModel::TravellingWave {
+        reported.extend(missed);
+    } else {
+        misses.extend(missed);
+    }
+}
+
 fn representative() -> Vec<(String, Case)> {
     let mut out = Vec::new();
     for (set, robot) in [("channel1-center", "A1"), ("channel1-center", "B3"), ("channel1-experiment", "D6")] {
@@ -82,17 +94,7 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     let (mut misses, mut reported) = (Vec::new(), Vec::new());
     for (label, case) in representative() {
         let (m, r) = mesh(&case);
-        let missed = check(&label, &m, &r);
-        // As in the full sweep: the targets are for the helical tube and the straight
-        // cylinder; the sheared cylinder (the thesis' travelling-wave shape, not one of the
-        // issue's forms) must be valid (asserted in `check`), its misses are reported. Its tail
-        // area is erratic in the size (B3: -0.09 % at tail size 0.0975, -1.05 % at 0.09;
-        // docs/meshing.md).
-        if case.solver.tail_model == helisim::case::TailModel::TravellingWave {
-            reported.extend(missed);
-        } else {
-            misses.extend(missed);
-        }
+        file_misses(&case, check(&label, &m, &r), &mut misses, &mut reported);
     }
     println!("sheared-cylinder meshes off the targets ({}):\n{}", reported.len(), reported.join("\n"));
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
@@ -185,14 +187,7 @@ fn swimmer_mesh_full_sweep() {
                 c.solver.tail_model = model;
                 let (m, r) = mesh(&c);
                 let label = format!("{} {} {preset:?} {name}", c.case.set.as_str(), c.case.name);
-                let missed = check(&label, &m, &r);
-                // The targets are for the helical tube and the straight cylinder; the
-                // sheared cylinder (the thesis' travelling-wave shape) is reported.
-                if model == TailModel::TravellingWave {
-                    reported.extend(missed);
-                } else {
-                    misses.extend(missed);
-                }
+                file_misses(&c, check(&label, &m, &r), &mut misses, &mut reported);
             }
         }
     }

@@ -59,6 +59,9 @@ pub enum Preset {
 /// Ratio between consecutive presets.
 pub const PRESET_RATIO: f64 = 1.5;
 
+/// The standard preset of the helical tube ([`MeshSizes::preset`] says why these sizes).
+const STANDARD: MeshSizes = MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055 };
+
 impl MeshSizes {
     /// Sizes of a preset for the helical tube (and the sheared cylinder).
     ///
@@ -71,7 +74,7 @@ impl MeshSizes {
     /// rather than 0.06: at 0.058-0.062 C1 and B4 off the axis keep elements of 7.4-7.6 and
     /// 165.8-166.4 degrees.
     pub fn preset(p: Preset) -> Self {
-        Self::scaled(MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055 }, p)
+        Self::scaled(STANDARD, p)
     }
 
     /// Sizes of a preset for a tail form: the straight cylinder (the ALE method's reference
@@ -80,9 +83,7 @@ impl MeshSizes {
     /// into elements of 3.5 degrees.
     pub fn preset_for(p: Preset, tail: TailShape) -> Self {
         match tail {
-            TailShape::Straight => {
-                Self::scaled(MeshSizes { tail: 0.065, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.065 }, p)
-            }
+            TailShape::Straight => Self::scaled(MeshSizes { tail: 0.065, root: 0.065, ..STANDARD }, p),
             TailShape::Helical | TailShape::Sheared => Self::preset(p),
         }
     }
