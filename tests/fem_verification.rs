@@ -88,7 +88,8 @@ fn rotating_sphere_torque_is_exact_and_the_reaction_beats_the_traction_integral(
 }
 
 /// The blocked solve of several load cases (one pass of the factor over all of them) gives each
-/// load case's own solve, and a zero load its zero solution.
+/// load case's own solve to the accuracy of the refinement's residual, and a zero load its zero
+/// solution.
 #[test]
 fn solving_load_cases_together_equals_solving_them_one_by_one() {
     use helisim::fem::stokes::{Loads, Stokes};
@@ -109,7 +110,10 @@ fn solving_load_cases_together_equals_solving_them_one_by_one() {
         let alone = stokes.solve(l).expect("solve");
         let scale = alone.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let diff = alone.values.iter().zip(&t.values).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        assert!(diff <= 1e-10 * scale.max(1.0), "load case {k}: max difference {diff:e} (scale {scale:e})");
+        // Both solutions meet the 1e-12 relative residual, which bounds their difference only through
+        // the condition number: 2.1e-10 was measured once the refinement's product came from the
+        // factor's own lower triangle (a different rounding than the full matrix').
+        assert!(diff <= 1e-9 * scale.max(1.0), "load case {k}: max difference {diff:e} (scale {scale:e})");
         assert!(t.stats.residual < 1e-9, "load case {k}: residual {}", t.stats.residual);
     }
     assert!(together[2].values.iter().all(|&v| v == 0.0), "zero load, non-zero solution");

@@ -85,6 +85,14 @@ pub(crate) fn solve_debug() -> bool {
     std::env::var_os("HELISIM_SOLVE_DEBUG").is_some()
 }
 
+/// `HELISIM_SOLVE_DEBUG=refactor`: also time a second numeric factorisation into the same
+/// memory. The first one includes the page faults of the factor's first touch, which on a
+/// virtual machine whose host has reclaimed its free memory cost more than the arithmetic
+/// (docs/performance.md, "First touch of memory").
+fn solve_debug_refactor() -> bool {
+    std::env::var_os("HELISIM_SOLVE_DEBUG").is_some_and(|v| v == "refactor")
+}
+
 /// Statistics of one solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolveStats {
@@ -153,27 +161,45 @@ impl Ldlt {
         order: Option<Vec<usize>>,
         precision: FactorPrecision,
     ) -> Result<Self, SolverError> {
-        let mut col_ptr = Vec::with_capacity(a.n + 1);
+        let all: Vec<usize> = (0..a.n).collect();
+        Self::of_block(a, &all, &all, signs, order, precision)
+    }
+
+    /// As [`Self::new`], for the block of `a` (full symmetric storage) whose rows and columns are
+    /// `free` (`free_index[free[k]] = k`, `usize::MAX` for the others). The factor keeps the
+    /// block's lower triangle in `f64` for the refinement, so the caller needs no copy of the
+    /// block: on B3 that copy was 1 GB of the 4.2 GB peak.
+    pub fn of_block(
+        a: &CscMatrix,
+        free: &[usize],
+        free_index: &[usize],
+        signs: Vec<i8>,
+        order: Option<Vec<usize>>,
+        precision: FactorPrecision,
+    ) -> Result<Self, SolverError> {
+        let n = free.len();
+        let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::new();
         let mut take = Vec::new();
         col_ptr.push(0);
-        for j in 0..a.n {
-            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
-                if a.row_idx[k] >= j {
-                    row_idx.push(a.row_idx[k]);
+        for (j, &col) in free.iter().enumerate() {
+            for k in a.col_ptr[col]..a.col_ptr[col + 1] {
+                let i = free_index[a.row_idx[k]];
+                if i != usize::MAX && i >= j {
+                    row_idx.push(i);
                     take.push(k);
                 }
             }
             col_ptr.push(row_idx.len());
         }
-        let sym = SymbolicSparseColMatRef::new_checked(a.n, a.n, &col_ptr, None, &row_idx);
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         let symbolic = match order {
             Some(fwd) => {
                 let mut inv = vec![0usize; fwd.len()];
                 for (new, &old) in fwd.iter().enumerate() {
                     inv[old] = new;
                 }
-                let perm = PermRef::new_checked(&fwd, &inv, a.n);
+                let perm = PermRef::new_checked(&fwd, &inv, n);
                 factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Custom(perm), Default::default())
             }
             None => factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, Default::default()),
@@ -184,7 +210,7 @@ impl Ldlt {
             FactorPrecision::Single => FactorValues::Single(vec![0.0; symbolic.len_val()]),
         };
         if solve_debug() {
-            eprintln!("symbolic: n {} nnz(A lower) {} nnz(L) {}", a.n, row_idx.len(), symbolic.len_val());
+            eprintln!("symbolic: n {n} nnz(A lower) {} nnz(L) {}", row_idx.len(), symbolic.len_val());
         }
         let mut s = Self {
             lower_values: vec![0.0; row_idx.len()],
@@ -200,17 +226,22 @@ impl Ldlt {
         if solve_debug() {
             eprintln!("numeric {:.2} s", t.elapsed().as_secs_f64());
         }
+        if solve_debug_refactor() {
+            let t = std::time::Instant::now();
+            s.refactor(a)?;
+            eprintln!("numeric again, into touched memory: {:.2} s", t.elapsed().as_secs_f64());
+        }
         Ok(s)
     }
 
-    /// Numeric refactorisation with the values of `a` (same pattern), reusing the symbolic
-    /// analysis.
+    /// Numeric refactorisation with the values of `a` (the matrix this factor was made from, same
+    /// pattern, new values), reusing the symbolic analysis.
     pub fn refactor(&mut self, a: &CscMatrix) -> Result<(), SolverError> {
         for (v, &k) in self.lower_values.iter_mut().zip(&self.lower_take) {
             *v = a.values[k];
         }
-        let scale = a.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let n = a.n;
+        let scale = self.lower_values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let n = self.dim();
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.lower_col_ptr, None, &self.lower_row_idx);
         let par = Par::rayon(0);
         // faer's sparse LDL^T returns a view of the factor (not the count of regularised pivots);
@@ -266,17 +297,40 @@ impl Ldlt {
         super::vector_state::clear_upper_vector_registers();
     }
 
-    /// Solve `a x = b` with iterative refinement against `a` (the matrix that was factorised).
-    pub fn solve(&self, a: &CscMatrix, b: &[f64]) -> Result<(Vec<f64>, SolveStats), SolverError> {
-        let mut out = self.solve_many(a, &[b])?;
+    /// The dimension of the factorised matrix.
+    pub fn dim(&self) -> usize {
+        self.lower_col_ptr.len() - 1
+    }
+
+    /// `y = A x` with the factorised matrix `A` (unregularised, `f64`), from its lower triangle.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for (j, &xj) in x.iter().enumerate().take(self.dim()) {
+            let mut yj = 0.0;
+            for k in self.lower_col_ptr[j]..self.lower_col_ptr[j + 1] {
+                let (i, v) = (self.lower_row_idx[k], self.lower_values[k]);
+                if i == j {
+                    yj += v * xj;
+                } else {
+                    y[i] += v * xj;
+                    yj += v * x[i];
+                }
+            }
+            y[j] += yj;
+        }
+    }
+
+    /// Solve `A x = b` with iterative refinement against the factorised matrix `A`.
+    pub fn solve(&self, b: &[f64]) -> Result<(Vec<f64>, SolveStats), SolverError> {
+        let mut out = self.solve_many(&[b])?;
         Ok(out.pop().expect("one right-hand side"))
     }
 
-    /// Solve `a x = b` for several right-hand sides at once: the factorisation is applied to all
+    /// Solve `A x = b` for several right-hand sides at once: the factorisation is applied to all
     /// unconverged ones together (see [`Self::apply_inverse_block`]), with iterative refinement
-    /// against `a` and, for a right-hand side that refinement has not settled, GMRES.
-    pub fn solve_many(&self, a: &CscMatrix, bs: &[&[f64]]) -> Result<Vec<(Vec<f64>, SolveStats)>, SolverError> {
-        let n = a.n;
+    /// against `A` and, for a right-hand side that refinement has not settled, GMRES.
+    pub fn solve_many(&self, bs: &[&[f64]]) -> Result<Vec<(Vec<f64>, SolveStats)>, SolverError> {
+        let n = self.dim();
         let norms: Vec<f64> = bs.iter().map(|b| b.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
         let mut xs: Vec<Vec<f64>> = bs.iter().map(|b| vec![0.0; b.len()]).collect();
         let mut stats = vec![SolveStats::default(); bs.len()];
@@ -303,7 +357,7 @@ impl Ldlt {
                 for (xi, di) in xs[i].iter_mut().zip(&block[c * n..(c + 1) * n]) {
                     *xi += di;
                 }
-                a.mul(&xs[i], &mut r);
+                self.mul(&xs[i], &mut r);
                 for (ri, bi) in r.iter_mut().zip(bs[i]) {
                     *ri = bi - *ri;
                 }
@@ -321,8 +375,15 @@ impl Ldlt {
         // from `a` (poorly shaped elements); GMRES preconditioned by it does not.
         let unsettled: Vec<usize> = (0..bs.len()).filter(|&i| stats[i].residual >= 1e-12).collect();
         for i in unsettled {
-            let out =
-                super::krylov::gmres(|v, y| a.mul(v, y), |v| self.apply_inverse(v), bs[i], &mut xs[i], 1e-12, 300, 30);
+            let out = super::krylov::gmres(
+                |v, y| self.mul(v, y),
+                |v| self.apply_inverse(v),
+                bs[i],
+                &mut xs[i],
+                1e-12,
+                300,
+                30,
+            );
             stats[i] = SolveStats { residual: out.residual, refinements: stats[i].refinements + out.iterations };
             if out.residual >= 1e-9 {
                 return Err(SolverError::NotConverged(out.residual));
@@ -332,5 +393,65 @@ impl Ldlt {
             eprintln!("solve_many: {stats:?}");
         }
         Ok(xs.into_iter().zip(stats).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric saddle-point matrix in full storage: a 4x4 SPD velocity block coupled to one
+    /// pressure row with a zero diagonal, the pattern of a Stokes system.
+    fn saddle() -> CscMatrix {
+        let dense = [
+            [4.0, 1.0, 0.0, 0.5, 1.0],
+            [1.0, 3.0, 1.0, 0.0, -1.0],
+            [0.0, 1.0, 5.0, 1.0, 2.0],
+            [0.5, 0.0, 1.0, 2.0, 1.0],
+            [1.0, -1.0, 2.0, 1.0, 0.0],
+        ];
+        let mut m = CscMatrix { n: 5, col_ptr: vec![0], row_idx: vec![], values: vec![] };
+        for j in 0..5 {
+            for (i, row) in dense.iter().enumerate() {
+                if row[j] != 0.0 || i == j {
+                    m.row_idx.push(i);
+                    m.values.push(row[j]);
+                }
+            }
+            m.col_ptr.push(m.row_idx.len());
+        }
+        m
+    }
+
+    #[test]
+    fn block_factor_multiplies_and_solves_with_the_free_block_only() {
+        let a = saddle();
+        // Row and column 1 are eliminated (a Dirichlet DOF).
+        let free = [0, 2, 3, 4];
+        let mut free_index = vec![usize::MAX; 5];
+        for (k, &i) in free.iter().enumerate() {
+            free_index[i] = k;
+        }
+        for precision in [FactorPrecision::Double, FactorPrecision::Single] {
+            let ldlt = Ldlt::of_block(&a, &free, &free_index, vec![1, 1, 1, -1], None, precision).unwrap();
+            assert_eq!(ldlt.dim(), 4);
+            let x = [1.0, -2.0, 0.5, 3.0];
+            let mut y = [0.0; 4];
+            ldlt.mul(&x, &mut y);
+            let mut full_x = [0.0; 5];
+            for (k, &i) in free.iter().enumerate() {
+                full_x[i] = x[k];
+            }
+            let mut full_y = [0.0; 5];
+            a.mul(&full_x, &mut full_y);
+            for (k, &i) in free.iter().enumerate() {
+                assert!((y[k] - full_y[i]).abs() < 1e-14, "{precision:?}: row {k}");
+            }
+            let (sol, stats) = ldlt.solve(&y).unwrap();
+            assert!(stats.residual < 1e-12, "{precision:?}: {stats:?}");
+            for (s, e) in sol.iter().zip(&x) {
+                assert!((s - e).abs() < 1e-11, "{precision:?}: {sol:?}");
+            }
+        }
     }
 }

@@ -49,8 +49,7 @@ pub struct Stokes<'m> {
     /// Free DOF index of each DOF (`usize::MAX` for Dirichlet DOFs).
     free_index: Vec<usize>,
     free: Vec<usize>,
-    reduced: CscMatrix,
-    reduced_take: Vec<usize>,
+    /// The factorisation of the free-free block of `full` (which keeps that block's values).
     ldlt: Ldlt,
     rules: Rules,
     /// Seconds spent in assembly and in the factorisation.
@@ -155,40 +154,32 @@ impl<'m> Stokes<'m> {
     ) -> Result<Self, SolverError> {
         let th = TaylorHood::new(mesh);
         let rules = Rules::default();
-        let t0 = std::time::Instant::now();
-        let mut full = stokes_pattern(mesh, &th);
-        assemble_stokes(mesh, &th, mu, &rules, &mut full);
-        let t_assembly = t0.elapsed().as_secs_f64();
-
         let DirichletDofs { node_marker, free_index, free } = DirichletDofs::new(mesh, dirichlet, pin_pressure);
-        let (reduced, reduced_take) = restrict(&full, &free, &free_index);
         let signs: Vec<i8> = free.iter().map(|&i| if i < th.velocity_len() { 1 } else { -1 }).collect();
-        let t1 = std::time::Instant::now();
-        let order = match ordering {
-            Ordering::NestedDissection => {
-                node_nested_dissection(mesh).map(|nodes| expand_to_free_dofs(&nodes, &th, &free_index))
-            }
-            Ordering::Amd => None,
-        };
+        let t0 = std::time::Instant::now();
+        // METIS is sequential and needs only the mesh, so it runs beside the (parallel) assembly.
+        let ((full, t_assembly), (order, t_ordering)) = rayon::join(
+            || {
+                let mut full = stokes_pattern(mesh, &th);
+                assemble_stokes(mesh, &th, mu, &rules, &mut full);
+                (full, t0.elapsed().as_secs_f64())
+            },
+            || {
+                let order = match ordering {
+                    Ordering::NestedDissection => {
+                        node_nested_dissection(mesh).map(|nodes| expand_to_free_dofs(&nodes, &th, &free_index))
+                    }
+                    Ordering::Amd => None,
+                };
+                (order, t0.elapsed().as_secs_f64())
+            },
+        );
         if super::solver::solve_debug() {
-            eprintln!("assembly {t_assembly:.2} s, ordering {:.2} s", t1.elapsed().as_secs_f64());
+            eprintln!("assembly {t_assembly:.2} s, ordering {t_ordering:.2} s (side by side)");
         }
-        let ldlt = Ldlt::new(&reduced, signs, order, precision)?;
-        let t_factor = t1.elapsed().as_secs_f64();
-        Ok(Self {
-            mesh,
-            th,
-            mu,
-            full,
-            node_marker,
-            free_index,
-            free,
-            reduced,
-            reduced_take,
-            ldlt,
-            rules,
-            timings: (t_assembly, t_factor),
-        })
+        let ldlt = Ldlt::of_block(&full, &free, &free_index, signs, order, precision)?;
+        let t_factor = t0.elapsed().as_secs_f64() - t_assembly;
+        Ok(Self { mesh, th, mu, full, node_marker, free_index, free, ldlt, rules, timings: (t_assembly, t_factor) })
     }
 
     /// The DOF layout.
@@ -211,9 +202,9 @@ impl<'m> Stokes<'m> {
         &self.full
     }
 
-    /// The free-free block that is factorised (full symmetric storage).
-    pub fn reduced_matrix(&self) -> &CscMatrix {
-        &self.reduced
+    /// A copy of the free-free block that is factorised (full symmetric storage).
+    pub fn reduced_matrix(&self) -> CscMatrix {
+        restrict(&self.full, &self.free, &self.free_index).0
     }
 
     /// Reassemble with a new viscosity and refactorise, reusing the pattern and the symbolic
@@ -221,10 +212,7 @@ impl<'m> Stokes<'m> {
     pub fn set_viscosity(&mut self, mu: f64) -> Result<(), SolverError> {
         self.mu = mu;
         assemble_stokes(self.mesh, &self.th, mu, &self.rules, &mut self.full);
-        for (v, &k) in self.reduced.values.iter_mut().zip(&self.reduced_take) {
-            *v = self.full.values[k];
-        }
-        self.ldlt.refactor(&self.reduced)
+        self.ldlt.refactor(&self.full)
     }
 
     /// The load vector of body force and tractions.
@@ -292,7 +280,7 @@ impl<'m> Stokes<'m> {
             lifted.push((f, u, b));
         }
         let rhs: Vec<&[f64]> = lifted.iter().map(|(_, _, b)| b.as_slice()).collect();
-        let solved = self.ldlt.solve_many(&self.reduced, &rhs)?;
+        let solved = self.ldlt.solve_many(&rhs)?;
         let mut out = Vec::with_capacity(loads.len());
         for ((f, mut u, _), (x, stats)) in lifted.into_iter().zip(solved) {
             for (k, &i) in self.free.iter().enumerate() {
