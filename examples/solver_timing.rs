@@ -35,17 +35,13 @@ fn main() {
         // Lower triangle of the factorised matrix, Matrix Market symmetric, for an independent
         // solver (docs/performance.md compares with MKL PARDISO through pypardiso).
         use std::io::Write;
-        let a = s.reduced_matrix();
-        let lower: usize =
-            (0..a.n).map(|j| (a.col_ptr[j]..a.col_ptr[j + 1]).filter(|&k| a.row_idx[k] >= j).count()).sum();
+        let block = s.factorised_block();
+        let lower = block.entries().count();
         let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-        writeln!(f, "%%MatrixMarket matrix coordinate real symmetric\n{} {} {}", a.n, a.n, lower).unwrap();
-        for j in 0..a.n {
-            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
-                if a.row_idx[k] >= j {
-                    writeln!(f, "{} {} {:e}", a.row_idx[k] + 1, j + 1, a.values[k]).unwrap();
-                }
-            }
+        writeln!(f, "%%MatrixMarket matrix coordinate real symmetric\n{} {} {}", block.dim(), block.dim(), lower)
+            .unwrap();
+        for (i, j, v) in block.entries() {
+            writeln!(f, "{} {} {:e}", i + 1, j + 1, v).unwrap();
         }
     }
     // The drag of the same run against Haberman-Sayre (docs/fem.md quotes these).
@@ -59,5 +55,5 @@ fn main() {
         helisim::validation::haberman_sayre(0.3)
     );
     println!("tets {} dofs {} free {} nnz {} | mesh {t_mesh:.2}s assembly {:.2}s factor {:.2}s solve {t_solve:.2}s (refinements {}, residual {:.1e})",
-        mesh.tets.len(), s.dofs().len(), s.free_dofs(), s.matrix().nnz(), s.timings.0, s.timings.1, sol.stats.refinements, sol.stats.residual);
+        mesh.tets.len(), s.dofs().len(), s.free_dofs(), s.matrix_nnz(), s.timings.0, s.timings.1, sol.stats.refinements, sol.stats.residual);
 }

@@ -102,13 +102,74 @@ pub struct SolveStats {
     pub refinements: usize,
 }
 
-/// A factorised symmetric matrix (its lower triangle is what is factorised).
+/// The lower triangle of a symmetric block of an assembled matrix, in compressed columns, with
+/// each entry's position in the assembled matrix' values (so that new values can be taken from a
+/// reassembly of the same pattern).
+pub struct LowerBlock {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    take: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl LowerBlock {
+    /// The lower triangle of the block of `a` (full symmetric storage) whose rows and columns are
+    /// `free` (`free_index[free[k]] = k`, `usize::MAX` for the others).
+    pub fn of_block(a: &CscMatrix, free: &[usize], free_index: &[usize]) -> Self {
+        let n = free.len();
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        let mut take = Vec::new();
+        col_ptr.push(0);
+        for (j, &col) in free.iter().enumerate() {
+            for k in a.col_ptr[col]..a.col_ptr[col + 1] {
+                let i = free_index[a.row_idx[k]];
+                if i != usize::MAX && i >= j {
+                    row_idx.push(i);
+                    take.push(k);
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        let values = take.iter().map(|&k| a.values[k]).collect();
+        Self { col_ptr, row_idx, take, values }
+    }
+
+    /// The dimension of the block.
+    pub fn dim(&self) -> usize {
+        self.col_ptr.len() - 1
+    }
+
+    /// The stored entries `(row, column, value)`, `row >= column`.
+    pub fn entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.dim()).flat_map(move |j| {
+            (self.col_ptr[j]..self.col_ptr[j + 1]).map(move |k| (self.row_idx[k], j, self.values[k]))
+        })
+    }
+
+    /// `y = A x` for the symmetric block `A`, both triangles from the stored lower one.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for (j, &xj) in x.iter().enumerate().take(self.dim()) {
+            let mut yj = 0.0;
+            for k in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let (i, v) = (self.row_idx[k], self.values[k]);
+                if i == j {
+                    yj += v * xj;
+                } else {
+                    y[i] += v * xj;
+                    yj += v * x[i];
+                }
+            }
+            y[j] += yj;
+        }
+    }
+}
+
+/// A factorised symmetric matrix (its lower triangle is what is factorised, and is kept in `f64`
+/// for the refinement).
 pub struct Ldlt {
-    lower_col_ptr: Vec<usize>,
-    lower_row_idx: Vec<usize>,
-    /// For each lower entry, its position in the full matrix' values.
-    lower_take: Vec<usize>,
-    lower_values: Vec<f64>,
+    lower: LowerBlock,
     symbolic: SymbolicCholesky<usize>,
     l_values: FactorValues,
     signs: Vec<i8>,
@@ -168,7 +229,7 @@ impl Ldlt {
     /// As [`Self::new`], for the block of `a` (full symmetric storage) whose rows and columns are
     /// `free` (`free_index[free[k]] = k`, `usize::MAX` for the others). The factor keeps the
     /// block's lower triangle in `f64` for the refinement, so the caller needs no copy of the
-    /// block: on B3 that copy was 1 GB of the 4.2 GB peak.
+    /// block.
     pub fn of_block(
         a: &CscMatrix,
         free: &[usize],
@@ -177,22 +238,20 @@ impl Ldlt {
         order: Option<Vec<usize>>,
         precision: FactorPrecision,
     ) -> Result<Self, SolverError> {
-        let n = free.len();
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        let mut take = Vec::new();
-        col_ptr.push(0);
-        for (j, &col) in free.iter().enumerate() {
-            for k in a.col_ptr[col]..a.col_ptr[col + 1] {
-                let i = free_index[a.row_idx[k]];
-                if i != usize::MAX && i >= j {
-                    row_idx.push(i);
-                    take.push(k);
-                }
-            }
-            col_ptr.push(row_idx.len());
-        }
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        Self::factor(LowerBlock::of_block(a, free, free_index), signs, order, precision)
+    }
+
+    /// Symbolic analysis and numeric factorisation of `lower` (see [`Self::new`] for the other
+    /// arguments). The assembled matrix `lower` came from need not be alive meanwhile: on B3 the
+    /// factor and the assembled matrix together were 0.8 GB of a 3.2 GB peak.
+    pub fn factor(
+        lower: LowerBlock,
+        signs: Vec<i8>,
+        order: Option<Vec<usize>>,
+        precision: FactorPrecision,
+    ) -> Result<Self, SolverError> {
+        let n = lower.dim();
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &lower.col_ptr, None, &lower.row_idx);
         let symbolic = match order {
             Some(fwd) => {
                 let mut inv = vec![0usize; fwd.len()];
@@ -210,39 +269,42 @@ impl Ldlt {
             FactorPrecision::Single => FactorValues::Single(vec![0.0; symbolic.len_val()]),
         };
         if solve_debug() {
-            eprintln!("symbolic: n {n} nnz(A lower) {} nnz(L) {}", row_idx.len(), symbolic.len_val());
+            eprintln!("symbolic: n {n} nnz(A lower) {} nnz(L) {}", lower.row_idx.len(), symbolic.len_val());
         }
-        let mut s = Self {
-            lower_values: vec![0.0; row_idx.len()],
-            lower_col_ptr: col_ptr,
-            lower_row_idx: row_idx,
-            lower_take: take,
-            symbolic,
-            l_values,
-            signs,
-        };
+        let mut s = Self { lower, symbolic, l_values, signs };
         let t = std::time::Instant::now();
-        s.refactor(a)?;
+        s.numeric()?;
         if solve_debug() {
             eprintln!("numeric {:.2} s", t.elapsed().as_secs_f64());
         }
         if solve_debug_refactor() {
             let t = std::time::Instant::now();
-            s.refactor(a)?;
+            s.numeric()?;
             eprintln!("numeric again, into touched memory: {:.2} s", t.elapsed().as_secs_f64());
         }
         Ok(s)
     }
 
+    /// The factorised matrix (unregularised, `f64`).
+    pub fn matrix(&self) -> &LowerBlock {
+        &self.lower
+    }
+
     /// Numeric refactorisation with the values of `a` (the matrix this factor was made from, same
     /// pattern, new values), reusing the symbolic analysis.
     pub fn refactor(&mut self, a: &CscMatrix) -> Result<(), SolverError> {
-        for (v, &k) in self.lower_values.iter_mut().zip(&self.lower_take) {
+        for (v, &k) in self.lower.values.iter_mut().zip(&self.lower.take) {
             *v = a.values[k];
         }
-        let scale = self.lower_values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let n = self.dim();
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &self.lower_col_ptr, None, &self.lower_row_idx);
+        self.numeric()
+    }
+
+    /// The numeric factorisation of the current values.
+    fn numeric(&mut self) -> Result<(), SolverError> {
+        let lower = &self.lower;
+        let scale = lower.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let n = lower.dim();
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &lower.col_ptr, None, &lower.row_idx);
         let par = Par::rayon(0);
         // faer's sparse LDL^T returns a view of the factor (not the count of regularised pivots);
         // the refinement against the unregularised matrix in `solve` guards the accuracy.
@@ -250,13 +312,13 @@ impl Ldlt {
             FactorValues::Double(l) => factorize(
                 &self.symbolic,
                 l,
-                SparseColMatRef::new(sym, &self.lower_values),
+                SparseColMatRef::new(sym, &lower.values),
                 &self.signs,
                 [REGULARISATION_DELTA * scale, REGULARISATION_EPSILON * scale],
                 par,
             )?,
             FactorValues::Single(l) => {
-                let values: Vec<f32> = self.lower_values.iter().map(|&v| v as f32).collect();
+                let values: Vec<f32> = lower.values.iter().map(|&v| v as f32).collect();
                 let reg = [REGULARISATION_DELTA_SINGLE * scale, REGULARISATION_EPSILON_SINGLE * scale];
                 factorize(
                     &self.symbolic,
@@ -299,25 +361,12 @@ impl Ldlt {
 
     /// The dimension of the factorised matrix.
     pub fn dim(&self) -> usize {
-        self.lower_col_ptr.len() - 1
+        self.lower.dim()
     }
 
-    /// `y = A x` with the factorised matrix `A` (unregularised, `f64`), from its lower triangle.
+    /// `y = A x` with the factorised matrix `A` (unregularised, `f64`).
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
-        y.fill(0.0);
-        for (j, &xj) in x.iter().enumerate().take(self.dim()) {
-            let mut yj = 0.0;
-            for k in self.lower_col_ptr[j]..self.lower_col_ptr[j + 1] {
-                let (i, v) = (self.lower_row_idx[k], self.lower_values[k]);
-                if i == j {
-                    yj += v * xj;
-                } else {
-                    y[i] += v * xj;
-                    yj += v * x[i];
-                }
-            }
-            y[j] += yj;
-        }
+        self.lower.mul(x, y)
     }
 
     /// Solve `A x = b` with iterative refinement against the factorised matrix `A`.

@@ -29,7 +29,7 @@ use meshing::TetMesh;
 use super::assembly::{assemble_stokes, stokes_pattern, CscMatrix};
 use super::element::{physical_gradients, Rules};
 use super::ordering::{expand_to_free_dofs, node_nested_dissection, Ordering};
-use super::solver::{FactorPrecision, Ldlt, SolveStats, SolverError};
+use super::solver::{FactorPrecision, Ldlt, LowerBlock, SolveStats, SolverError};
 use super::taylor_hood::TaylorHood;
 
 /// A 3-vector.
@@ -43,13 +43,16 @@ pub struct Stokes<'m> {
     mesh: &'m TetMesh,
     th: TaylorHood,
     mu: f64,
-    full: CscMatrix,
+    /// The assembled matrix' columns of the Dirichlet DOFs; its free-free block is in `ldlt`.
+    dirichlet_columns: DirichletColumns,
+    /// Stored entries of the assembled matrix (full symmetric storage).
+    assembled_nnz: usize,
     /// Marker owning each node on a Dirichlet boundary (0: free node).
     node_marker: Vec<Marker>,
     /// Free DOF index of each DOF (`usize::MAX` for Dirichlet DOFs).
     free_index: Vec<usize>,
     free: Vec<usize>,
-    /// The factorisation of the free-free block of `full` (which keeps that block's values).
+    /// The factorisation of the free-free block of the assembled matrix (which keeps that block).
     ldlt: Ldlt,
     rules: Rules,
     /// Seconds spent in assembly and in the factorisation.
@@ -177,9 +180,27 @@ impl<'m> Stokes<'m> {
         if super::solver::solve_debug() {
             eprintln!("assembly {t_assembly:.2} s, ordering {t_ordering:.2} s (side by side)");
         }
-        let ldlt = Ldlt::of_block(&full, &free, &free_index, signs, order, precision)?;
+        // The assembled matrix is not kept: the factor keeps the free-free block, and the lifting
+        // and the reactions need only the Dirichlet columns besides (B3: 3.2 -> 2.5 GB peak).
+        let lower = LowerBlock::of_block(&full, &free, &free_index);
+        let dirichlet_columns = DirichletColumns::of(&full, &free_index);
+        let assembled_nnz = full.nnz();
+        drop(full);
+        let ldlt = Ldlt::factor(lower, signs, order, precision)?;
         let t_factor = t0.elapsed().as_secs_f64() - t_assembly;
-        Ok(Self { mesh, th, mu, full, node_marker, free_index, free, ldlt, rules, timings: (t_assembly, t_factor) })
+        Ok(Self {
+            mesh,
+            th,
+            mu,
+            dirichlet_columns,
+            assembled_nnz,
+            node_marker,
+            free_index,
+            free,
+            ldlt,
+            rules,
+            timings: (t_assembly, t_factor),
+        })
     }
 
     /// The DOF layout.
@@ -197,22 +218,48 @@ impl<'m> Stokes<'m> {
         self.mu
     }
 
-    /// The assembled full matrix.
-    pub fn matrix(&self) -> &CscMatrix {
-        &self.full
+    /// Number of stored entries of the assembled matrix (full symmetric storage).
+    pub fn matrix_nnz(&self) -> usize {
+        self.assembled_nnz
     }
 
-    /// A copy of the free-free block that is factorised (full symmetric storage).
-    pub fn reduced_matrix(&self) -> CscMatrix {
-        restrict(&self.full, &self.free, &self.free_index).0
+    /// The free-free block that is factorised (its lower triangle).
+    pub fn factorised_block(&self) -> &LowerBlock {
+        self.ldlt.matrix()
     }
 
-    /// Reassemble with a new viscosity and refactorise, reusing the pattern and the symbolic
-    /// analysis.
+    /// `y = K u` with the assembled matrix `K` (all DOFs), from the factorised free-free block and
+    /// the Dirichlet columns (`K` is symmetric, so they also give the Dirichlet rows).
+    fn mul(&self, u: &[f64], y: &mut [f64]) {
+        let d = &self.dirichlet_columns;
+        y.fill(0.0);
+        for (c, &col) in d.cols.iter().enumerate() {
+            let uc = u[col];
+            let mut yc = 0.0;
+            for k in d.col_ptr[c]..d.col_ptr[c + 1] {
+                let row = d.row_idx[k];
+                y[row] += d.values[k] * uc;
+                if self.free_index[row] != usize::MAX {
+                    yc += d.values[k] * u[row];
+                }
+            }
+            y[col] += yc;
+        }
+        let uf: Vec<f64> = self.free.iter().map(|&i| u[i]).collect();
+        let mut yf = vec![0.0; uf.len()];
+        self.ldlt.mul(&uf, &mut yf);
+        for (&i, v) in self.free.iter().zip(yf) {
+            y[i] += v;
+        }
+    }
+
+    /// Reassemble with a new viscosity and refactorise, reusing the symbolic analysis.
     pub fn set_viscosity(&mut self, mu: f64) -> Result<(), SolverError> {
         self.mu = mu;
-        assemble_stokes(self.mesh, &self.th, mu, &self.rules, &mut self.full);
-        self.ldlt.refactor(&self.full)
+        let mut full = stokes_pattern(self.mesh, &self.th);
+        assemble_stokes(self.mesh, &self.th, mu, &self.rules, &mut full);
+        self.dirichlet_columns = DirichletColumns::of(&full, &self.free_index);
+        self.ldlt.refactor(&full)
     }
 
     /// The load vector of body force and tractions.
@@ -275,7 +322,7 @@ impl<'m> Stokes<'m> {
             }
             // Lift the Dirichlet values: b_F = f_F - K_FD u_D.
             let mut ku = vec![0.0; self.th.len()];
-            self.full.mul(&u, &mut ku);
+            self.mul(&u, &mut ku);
             let b: Vec<f64> = self.free.iter().map(|&i| f[i] - ku[i]).collect();
             lifted.push((f, u, b));
         }
@@ -287,7 +334,7 @@ impl<'m> Stokes<'m> {
                 u[i] = x[k];
             }
             let mut ku = vec![0.0; self.th.len()];
-            self.full.mul(&u, &mut ku);
+            self.mul(&u, &mut ku);
             let residual: Vec<f64> = ku.iter().zip(&f).map(|(a, b)| a - b).collect();
             out.push(StokesSolution { values: u, residual, stats });
         }
@@ -500,6 +547,32 @@ impl DirichletDofs {
             free.push(i);
         }
         Self { node_marker, free_index, free }
+    }
+}
+
+/// The columns of the Dirichlet DOFs of an assembled matrix (all rows).
+struct DirichletColumns {
+    /// The Dirichlet DOFs, ascending.
+    cols: Vec<usize>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl DirichletColumns {
+    /// The columns of `a` whose DOF is not free (`free_index[dof] == usize::MAX`).
+    fn of(a: &CscMatrix, free_index: &[usize]) -> Self {
+        let cols: Vec<usize> = (0..a.n).filter(|&j| free_index[j] == usize::MAX).collect();
+        let mut col_ptr = Vec::with_capacity(cols.len() + 1);
+        col_ptr.push(0);
+        let (mut row_idx, mut values) = (Vec::new(), Vec::new());
+        for &j in &cols {
+            let range = a.col_ptr[j]..a.col_ptr[j + 1];
+            row_idx.extend_from_slice(&a.row_idx[range.clone()]);
+            values.extend_from_slice(&a.values[range]);
+            col_ptr.push(row_idx.len());
+        }
+        Self { cols, col_ptr, row_idx, values }
     }
 }
 
