@@ -242,8 +242,8 @@ impl Ldlt {
     }
 
     /// Symbolic analysis and numeric factorisation of `lower` (see [`Self::new`] for the other
-    /// arguments). The assembled matrix `lower` came from need not be alive meanwhile: on B3 the
-    /// factor and the assembled matrix together were 0.8 GB of a 3.2 GB peak.
+    /// arguments). The assembled matrix `lower` came from need not be alive meanwhile: on B3 it was
+    /// 0.8 GB of the 3.2 GB peak while it lived beside the factor.
     pub fn factor(
         lower: LowerBlock,
         signs: Vec<i8>,

@@ -181,7 +181,7 @@ impl<'m> Stokes<'m> {
             eprintln!("assembly {t_assembly:.2} s, ordering {t_ordering:.2} s (side by side)");
         }
         // The assembled matrix is not kept: the factor keeps the free-free block, and the lifting
-        // and the reactions need only the Dirichlet columns besides (B3: 3.2 -> 2.5 GB peak).
+        // and the reactions need only the Dirichlet columns besides (B3: 3.2 -> 2.6 GB peak).
         let lower = LowerBlock::of_block(&full, &free, &free_index);
         let dirichlet_columns = DirichletColumns::of(&full, &free_index);
         let assembled_nnz = full.nnz();
