@@ -9,7 +9,8 @@
 //! - [`record`]: the result record every model writes;
 //! - [`compare`] and [`plot`]: side-by-side tables and SVG plots;
 //! - [`atomic`]: writing files without leaving half-written results;
-//! - [`richardson`]: observed order and extrapolated value of a mesh sequence.
+//! - [`richardson`]: observed order and extrapolated value of a mesh sequence;
+//! - [`side_by_side`]: independent solves at once, each on its share of the cores.
 
 pub mod ale;
 pub mod atomic;
@@ -23,6 +24,7 @@ pub mod record;
 pub mod reference;
 pub mod rft;
 pub mod richardson;
+pub mod side_by_side;
 pub mod swimming;
 pub mod validation;
 pub mod vtk;

@@ -120,6 +120,12 @@ enum Command {
         /// Print the result record as one JSON line.
         #[arg(long)]
         json: bool,
+        /// Off-centre phases solved side by side, each on its share of the cores (`--jobs 2` on
+        /// 2 cores: one thread per phase; B3 off the axis with 4 phases in 91 s instead of 120 s,
+        /// for 5.0 GB instead of 2.7 GB; docs/performance.md). The thread count changes the numbers
+        /// in the last bit at most.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+        jobs: u32,
     },
     /// Run many cases with `run`: a progress line per case, resumable (cases whose
     /// DIR/<set>/<robot>/result.json exists are skipped), continuing past a failing case (listed
@@ -133,6 +139,14 @@ enum Command {
         out: PathBuf,
         #[command(flatten)]
         overrides: Overrides,
+        /// Cases run side by side, each on its share of the cores (`--jobs 2` on 2 cores: one
+        /// thread per case, the costliest cases first). On this project's 2-core machine the 31
+        /// thesis cases at the standard preset took 1072 s instead of 1831 s, for 5.5 GB instead
+        /// of 3.5 GB (docs/performance.md). The thread count changes the numbers in the last bit
+        /// at most; `peak_rss_mb` in the records is then the peak of all the cases running
+        /// together.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+        jobs: u32,
     },
     /// Transient ALE Navier-Stokes: the thesis' CFD method, from rest over `ale.revolutions`.
     ///
@@ -493,17 +507,20 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Run { case, out, overrides, json } => {
+        Command::Run { case, out, overrides, json, jobs } => {
             let (path, mut case) = load_cases(&[case])?.remove(0);
             overrides.apply(&path, &mut case)?;
-            run_case(&case, &out, if json { Print::Json } else { Print::Line }).map(|_| ())
+            run_case(&case, &out, if json { Print::Json } else { Print::Line }, "", jobs as usize).map(|_| ())
         }
-        Command::Sweep { inputs, out, overrides } => {
+        Command::Sweep { inputs, out, overrides, jobs } => {
             let mut cases = load_cases(&inputs)?;
             for (path, c) in &mut cases {
                 overrides.apply(path, c)?;
             }
-            sweep(&cases, &out)
+            // The sweep's workers print their result lines themselves: a held stdout lock would
+            // block them for good.
+            drop(so);
+            sweep(&cases, &out, jobs as usize)
         }
         Command::Ale {
             case,
@@ -625,7 +642,15 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
     s
 }
 
-fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<record::ResultRecord> {
+/// `helisim run` on one case, its off-centre phases `jobs` at a time ([`helisim::side_by_side`]);
+/// `tag` starts every progress line (the case's name when cases run side by side).
+fn run_case(
+    case: &helisim::case::Case,
+    out: &Path,
+    print: Print,
+    tag: &str,
+    jobs: usize,
+) -> Result<record::ResultRecord> {
     use helisim::case::TailModel;
     let travelling = case.solver.tail_model == TailModel::TravellingWave;
     if !travelling && case.mesh.tail_form != helisim::case::TailForm::Helix {
@@ -642,15 +667,16 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         (0..n).map(|k| case.tail.phase_deg + 360.0 * k as f64 / n as f64).collect()
     };
     let chi = case.tail.helix().handedness().chi();
-    let mut per_phase = Vec::new();
-    let mut last = None;
-    for (k, &phase) in phases.iter().enumerate() {
+    // One phase: its row of `per_phase`, and for the first phase the mesh and flow that the
+    // VTK output shows (the others are dropped as soon as they are solved).
+    let solve_phase = |k: usize| -> Result<_> {
+        let phase = phases[k];
         let mut c = case.clone();
         c.tail.phase_deg = phase;
-        eprintln!("[phase {}/{}, {phase:.1} deg] meshing {} ...", k + 1, phases.len(), case.case.name);
+        eprintln!("{tag}[phase {}/{}, {phase:.1} deg] meshing {} ...", k + 1, phases.len(), case.case.name);
         let (mesh, report) = build_mesh(&c)?;
         eprintln!(
-            "      {} tetrahedra, {} Taylor-Hood DOFs, {:.1} s; factorising and solving three unit problems ...",
+            "{tag}      {} tetrahedra, {} Taylor-Hood DOFs, {:.1} s; factorising and solving three unit problems ...",
             report.quality.tets, report.taylor_hood_dofs, report.seconds
         );
         let d = helisim::swimming::domain(&c);
@@ -662,15 +688,20 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         let fs =
             helisim::swimming::free_swimming_with(&mesh, chi, motion).map_err(|e| anyhow::anyhow!("solver: {e}"))?;
         eprintln!(
-            "      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s; refinement steps, residuals {:?})",
+            "{tag}      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s; refinement steps, residuals {:?})",
             fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1, fs.solves
         );
-        per_phase.push(serde_json::json!({"phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star}));
-        if last.is_none() {
-            last = Some((mesh, report, fs.clone()));
-        }
+        let row = serde_json::json!({"phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star});
+        Ok((row, (k == 0).then_some((mesh, report, fs))))
+    };
+    let mut per_phase = Vec::new();
+    let mut first = None;
+    for solved in helisim::side_by_side::run(phases.len(), jobs, solve_phase)? {
+        let (row, kept) = solved?;
+        per_phase.push(row);
+        first = first.or(kept);
     }
-    let (mesh, report, mut fs) = last.expect("at least one phase");
+    let (mesh, report, mut fs) = first.expect("the first phase keeps its mesh");
     let stat = |key: &str| {
         let v: Vec<f64> = per_phase.iter().map(|p| p[key].as_f64().unwrap_or(f64::NAN)).collect();
         let avg = v.iter().sum::<f64>() / v.len() as f64;
@@ -711,7 +742,7 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
         "loads": fs.loads, "unit_loads_translation_body_tail": fs.unit_loads,
         "tets": report.quality.tets, "dofs": fs.dofs.0, "free_dofs": fs.dofs.1, "solves": fs.solves,
         "mesh_seconds": report.seconds, "factor_seconds": fs.seconds.0, "solve_seconds": fs.seconds.1,
-        "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak,
+        "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak, "threads": rayon::current_num_threads(),
         "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
         "mesh_sizes": sizes_json(&helisim::swimming::mesh_sizes(case)),
         "min_dihedral_deg": report.quality.min_dihedral, "max_dihedral_deg": report.quality.max_dihedral,
@@ -732,7 +763,7 @@ fn run_case(case: &helisim::case::Case, out: &Path, print: Print) -> Result<reco
     );
     atomic::write(&out.join("result.csv"), csv.as_bytes())?;
     if case.output.vtk {
-        eprintln!("[3/3] writing VTK ...");
+        eprintln!("{tag}[3/3] writing VTK ...");
         use helisim::vtk::{self, Field};
         let lab = fs.flow.velocity.clone();
         let swimmer: Vec<f64> = lab.chunks(3).flat_map(|u| [u[0] - phase0.0, u[1], u[2]]).collect();
@@ -934,39 +965,56 @@ fn result_dir(out: &Path, case: &helisim::case::Case) -> PathBuf {
     out.join(case.case.set.as_str()).join(catalogue::file_name(case).trim_end_matches(".toml"))
 }
 
-/// `helisim sweep`: every case in turn, skipping those with a result (resume), continuing past
+/// `helisim sweep`: every case, skipping those with a result (resume), continuing past
 /// failures; summary.csv and results.jsonl over all cases with a result.
-fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path) -> Result<()> {
+///
+/// With `jobs > 1` the cases run side by side ([`helisim::side_by_side`]), the costliest first
+/// (an off-centre case costs one mesh and factorisation per phase), so that the last ones to
+/// finish are short. The schedule changes the times, and the numbers in the last bit at most
+/// (the thread count per case).
+fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path, jobs: usize) -> Result<()> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let t0 = std::time::Instant::now();
-    let mut failed = Vec::new();
-    let (mut done, mut skipped) = (0usize, 0usize);
-    for (k, (path, case)) in cases.iter().enumerate() {
-        let dir = result_dir(out, case);
-        let elapsed = t0.elapsed().as_secs_f64();
-        let eta = if done > 0 { elapsed / done as f64 * (cases.len() - k) as f64 } else { f64::NAN };
-        eprintln!(
-            "== [{}/{}] {} {}  ({:.0} s elapsed, ~{:.0} s to go)",
-            k + 1,
-            cases.len(),
-            case.case.set.as_str(),
-            case.case.name,
-            elapsed,
-            eta
-        );
-        if dir.join("result.json").exists() {
-            eprintln!("   result exists, skipped");
+    // Work of a case in meshes-and-factorisations, for the schedule and the time estimate.
+    let cost = |c: &helisim::case::Case| if c.placement.offset == 0.0 { 1 } else { c.solver.phases as usize };
+    let mut todo = Vec::new();
+    let mut skipped = 0usize;
+    for (k, (_, case)) in cases.iter().enumerate() {
+        if result_dir(out, case).join("result.json").exists() {
+            eprintln!("== {} {}: result exists, skipped", case.case.set.as_str(), case.case.name);
             skipped += 1;
-            continue;
-        }
-        match run_case(case, &dir, Print::Line) {
-            Ok(_) => done += 1,
-            Err(e) => {
-                eprintln!("   FAILED: {e:#}");
-                failed.push(format!("{}: {e:#}", path.display()));
-            }
+        } else {
+            todo.push(k);
         }
     }
+    if jobs > 1 {
+        todo.sort_by_key(|&k| std::cmp::Reverse(cost(&cases[k].1)));
+    }
+    let total_cost: usize = todo.iter().map(|&k| cost(&cases[k].1)).sum();
+    let done_cost = AtomicUsize::new(0);
+    let outcomes = helisim::side_by_side::run(todo.len(), jobs, |i| {
+        let (path, case) = &cases[todo[i]];
+        let elapsed = t0.elapsed().as_secs_f64();
+        let finished = done_cost.load(Ordering::SeqCst);
+        let eta = if finished > 0 { elapsed / finished as f64 * (total_cost - finished) as f64 } else { f64::NAN };
+        eprintln!(
+            "== [{}/{}] {} {}  ({elapsed:.0} s elapsed, ~{eta:.0} s to go)",
+            i + 1 + skipped,
+            cases.len(),
+            case.case.set.as_str(),
+            case.case.name
+        );
+        let tag = if jobs > 1 { format!("{} {}: ", case.case.set.as_str(), case.case.name) } else { String::new() };
+        let result = run_case(case, &result_dir(out, case), Print::Line, &tag, 1);
+        done_cost.fetch_add(cost(case), Ordering::SeqCst);
+        result.map(|_| ()).map_err(|e| {
+            eprintln!("   {tag}FAILED: {e:#}");
+            format!("{}: {e:#}", path.display())
+        })
+    })?;
+    let done = outcomes.iter().filter(|o| o.is_ok()).count();
+    let failed: Vec<String> = outcomes.into_iter().filter_map(Result::err).collect();
     // Summary over everything in the folder that has a result (this run's and earlier ones).
     let mut csv =
         String::from("case,set,model,U_star,Omega_star,Q_star,U_m_s,Omega_hz,tets,dofs,total_seconds,peak_rss_mb\n");

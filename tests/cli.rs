@@ -253,3 +253,106 @@ fn ale_rejects_an_out_of_range_override_before_meshing() {
     assert!(err.contains("ale.steps_per_revolution") && err.contains("4 to 100000"), "{err}");
     assert!(!out.exists());
 }
+
+/// A thesis case made cheap: coarse explicit sizes, a 12-long channel, no VTK; it runs in
+/// seconds. The numbers are not physical; the tests that use it compare runs with each other.
+fn cheap_case(set: &str) -> String {
+    let text = std::fs::read_to_string(crate::util::case_path(set, "B3")).unwrap();
+    let cheap = text
+        .replace("# tail_size =", "tail_size = 0.2\nbody_size = 0.5\nwall_size = 1.0\n# tail_size =")
+        .replace("length = 50.0", "length = 12.0")
+        .replace("vtk = true", "vtk = false");
+    assert!(cheap.contains("tail_size = 0.2") && cheap.contains("length = 12.0"), "B3.toml changed its layout");
+    cheap
+}
+
+/// Two cheap centre cases in `dir`, B3 and a copy named B4.
+fn write_cheap_cases(dir: &std::path::Path) {
+    let cheap = cheap_case("channel1-center");
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("B3.toml"), &cheap).unwrap();
+    std::fs::write(dir.join("B4.toml"), cheap.replace("name = \"B3\"", "name = \"B4\"")).unwrap();
+}
+
+/// `helisim` with `args`, killed (and the test failed) if it has not finished in `limit`.
+fn helisim_within(args: &[&str], limit: std::time::Duration) -> std::process::Output {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_helisim"))
+        .args(args)
+        .current_dir(crate::util::repo())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("helisim {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// U*, Omega*, Q* of a result record.
+fn numbers(v: &serde_json::Value) -> [f64; 3] {
+    ["U_star", "Omega_star", "Q_star"].map(|k| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}")))
+}
+
+/// A thread count changes only the rounding: faer splits a one-column triangular solve by the
+/// thread count, and the 31-case sweep's numbers with one and with two threads per case
+/// differ by at most 3.4e-16 relative (docs/performance.md). A race (two METIS orderings at
+/// once) moved them by 2e-13.
+fn assert_same_up_to_rounding(a: [f64; 3], b: [f64; 3], what: &str) {
+    for (x, y) in a.iter().zip(&b) {
+        assert!(((x - y) / y).abs() < 1e-14, "{what}: {a:?} against {b:?}");
+    }
+}
+
+#[test]
+fn sweep_side_by_side_finishes_with_the_one_at_a_time_numbers() {
+    // Guards three things: the workers of `--jobs 2` once blocked for good on the stdout lock
+    // that the main thread held; two identical cases side by side must give identical numbers
+    // (they did not while two METIS calls could run at once); and the thread count (one per case
+    // side by side, all of them one case at a time) may change only the rounding.
+    let dir = crate::util::tempdir();
+    let cases = dir.path().join("cases");
+    write_cheap_cases(&cases);
+    let mut records = Vec::new();
+    for jobs in ["1", "2"] {
+        let out = dir.path().join(format!("out{jobs}"));
+        let args = ["sweep", cases.to_str().unwrap(), "--jobs", jobs, "--out", out.to_str().unwrap()];
+        let o = helisim_within(&args, std::time::Duration::from_secs(300));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "--jobs {jobs}: {err}");
+        assert!(err.contains("2 run, 0 skipped"), "{err}");
+        let text = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
+        let found: Vec<[f64; 3]> = text.lines().map(|l| numbers(&serde_json::from_str(l).unwrap())).collect();
+        assert_eq!(found.len(), 2, "{text}");
+        assert_eq!(found[0], found[1], "--jobs {jobs}: B3 and its copy B4");
+        records.push(found[0]);
+    }
+    assert_same_up_to_rounding(records[0], records[1], "one case at a time against side by side");
+}
+#[test]
+fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
+    let dir = crate::util::tempdir();
+    let case = dir.path().join("B3.toml");
+    std::fs::write(&case, cheap_case("channel1-offcenter")).unwrap();
+    let mut rows = Vec::new();
+    for jobs in ["1", "2"] {
+        let out = dir.path().join(format!("out{jobs}"));
+        let args =
+            ["run", case.to_str().unwrap(), "--phases", "2", "--jobs", jobs, "--json", "--out", out.to_str().unwrap()];
+        let o = helisim_within(&args, std::time::Duration::from_secs(300));
+        assert!(o.status.success(), "--jobs {jobs}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["phases"], 2, "{v}");
+        let phases: Vec<[f64; 3]> = v["per_phase"].as_array().unwrap().iter().map(numbers).collect();
+        rows.push((numbers(&v), phases));
+    }
+    assert_same_up_to_rounding(rows[0].0, rows[1].0, "the average");
+    for (a, b) in rows[0].1.iter().zip(&rows[1].1) {
+        assert_same_up_to_rounding(*a, *b, "a phase");
+    }
+}

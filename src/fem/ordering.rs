@@ -21,6 +21,12 @@ pub enum Ordering {
 
 use super::taylor_hood::TaylorHood;
 
+/// Held during every METIS call. METIS draws from GKlib's random-number generator, whose state
+/// is one process-wide static array (`vendor/GKlib/random.c`, reseeded from the options' fixed
+/// seed at each call). Two calls at once, as in `helisim sweep --jobs 2`, would interleave their
+/// draws and give orderings, and so results, that differ in the last digits from run to run.
+static METIS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The nested-dissection permutation of the nodes of `mesh`: `perm[k]` is the node eliminated
 /// `k`-th. `None` if METIS fails.
 pub fn node_nested_dissection(mesh: &TetMesh) -> Option<Vec<usize>> {
@@ -48,6 +54,8 @@ pub fn node_nested_dissection(mesh: &TetMesh) -> Option<Vec<usize>> {
     let mut perm = vec![0 as metis_sys::idx_t; nn];
     let mut iperm = vec![0 as metis_sys::idx_t; nn];
     let mut options = [0 as metis_sys::idx_t; metis_sys::METIS_NOPTIONS as usize];
+    // A panic elsewhere while holding the lock leaves METIS' state as good as any other call.
+    let _serial = METIS.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     // SAFETY: the arrays have the lengths METIS documents (xadj n+1, adjncy xadj[n], perm and
     // iperm n, options METIS_NOPTIONS) and outlive the call; METIS writes only perm and iperm.
     let status = unsafe {
