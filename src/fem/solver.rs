@@ -350,7 +350,21 @@ impl Ldlt {
             FactorValues::Single(l) => {
                 // The residuals being corrected are small but far above f32's underflow.
                 let mut single: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
-                solve_in_place(&self.symbolic, l, &mut single, n, k, par);
+                // A solve reads the whole factor once per call, whatever the number of columns.
+                // Two single-thread calls on half the columns each, side by side, beat one
+                // two-thread call on all of them: B3 standard's three solves 5.2-5.4 s ->
+                // 3.9-4.3 s on 2 threads (docs/performance.md). The bits of the result change
+                // (U* by 1.4e-15 relative), not its accuracy: refinement runs to the same residual.
+                if k >= 2 && rayon::current_num_threads() >= 2 {
+                    let (a, b) = single.split_at_mut(k.div_ceil(2) * n);
+                    let (ka, kb) = (a.len() / n, b.len() / n);
+                    rayon::join(
+                        || solve_in_place(&self.symbolic, l, a, n, ka, Par::Seq),
+                        || solve_in_place(&self.symbolic, l, b, n, kb, Par::Seq),
+                    );
+                } else {
+                    solve_in_place(&self.symbolic, l, &mut single, n, k, par);
+                }
                 for (d, &x) in rhs.iter_mut().zip(&single) {
                     *d = f64::from(x);
                 }
