@@ -122,8 +122,8 @@ enum Command {
         json: bool,
         /// Off-centre phases solved side by side, each on its share of the cores (`--jobs 2` on
         /// 2 cores: one thread per phase; B3 off the axis with 4 phases in 91 s instead of 120 s,
-        /// for 5.0 GB instead of 2.7 GB; docs/performance.md). The thread count changes the numbers
-        /// in the last bit at most.
+        /// for 5.0 GB instead of 2.7 GB; docs/performance.md). The thread count changes only the
+        /// rounding of the numbers.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
         jobs: u32,
     },
@@ -142,8 +142,8 @@ enum Command {
         /// Cases run side by side, each on its share of the cores (`--jobs 2` on 2 cores: one
         /// thread per case, the costliest cases first). On this project's 2-core machine the 31
         /// thesis cases at the standard preset took 1072 s instead of 1831 s, for 5.5 GB instead
-        /// of 3.5 GB (docs/performance.md). The thread count changes the numbers in the last bit
-        /// at most; `peak_rss_mb` in the records is then the peak of all the cases running
+        /// of 3.5 GB (docs/performance.md). The thread count changes only the rounding of the
+        /// numbers; `peak_rss_mb` in the records is then the peak of all the cases running
         /// together.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
         jobs: u32,
@@ -970,7 +970,7 @@ fn result_dir(out: &Path, case: &helisim::case::Case) -> PathBuf {
 ///
 /// With `jobs > 1` the cases run side by side ([`helisim::side_by_side`]), the costliest first
 /// (an off-centre case costs one mesh and factorisation per phase), so that the last ones to
-/// finish are short. The schedule changes the times, and the numbers in the last bit at most
+/// finish are short. The schedule changes the times, and the numbers only in their rounding
 /// (the thread count per case).
 fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path, jobs: usize) -> Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};

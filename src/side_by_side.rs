@@ -7,9 +7,9 @@
 //! solves side by side finish about 1.25x sooner than the same two one after the other on both
 //! threads, for twice the memory (docs/performance.md). Each job runs in its own rayon pool, so
 //! the parallelism inside it (faer's `Par::rayon(0)`, the mesher's `par_iter`) follows that pool.
-//! A pool's size changes a job's numbers in the last bit at most (faer splits a one-column
-//! triangular solve by the thread count: at most 3.4e-16 relative over the 31 thesis cases); for
-//! a given size they are the same run after run (tests/cli.rs).
+//! A pool's size changes a job's numbers only in their rounding (the factor's application is split
+//! by the thread count: 1e-16-1e-14 relative measured, at the same 1e-12 residual); for a given
+//! size they are the same run after run (tests/cli.rs).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;

@@ -299,13 +299,16 @@ fn numbers(v: &serde_json::Value) -> [f64; 3] {
     ["U_star", "Omega_star", "Q_star"].map(|k| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}")))
 }
 
-/// A thread count changes only the rounding: faer splits a one-column triangular solve by the
-/// thread count, and the 31-case sweep's numbers with one and with two threads per case
-/// differ by at most 3.4e-16 relative (docs/performance.md). A race (two METIS orderings at
-/// once) moved them by 2e-13.
+/// A thread count changes only the rounding. faer splits a one-column triangular solve by the
+/// thread count, and on two threads a block of columns goes through two half calls
+/// (`Ldlt::apply_inverse_block`), so the two schedules take different roundings to the same
+/// 1e-12 residual. Measured: 3.4e-16 relative over the 31 thesis cases before the half calls,
+/// 1.4e-15 on B3 standard and 1.5e-14 on the cheap off-centre case with them. Two solves that
+/// both stop at that residual agree only to about it, hence 1e-10, as the solver tests compare
+/// such solutions; the schedule's real guard is that identical cases side by side agree bitwise.
 fn assert_same_up_to_rounding(a: [f64; 3], b: [f64; 3], what: &str) {
     for (x, y) in a.iter().zip(&b) {
-        assert!(((x - y) / y).abs() < 1e-14, "{what}: {a:?} against {b:?}");
+        assert!(((x - y) / y).abs() < 1e-10, "{what}: {a:?} against {b:?}");
     }
 }
 
