@@ -299,7 +299,7 @@ fn numbers(v: &serde_json::Value) -> [f64; 3] {
     ["U_star", "Omega_star", "Q_star"].map(|k| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}")))
 }
 
-/// A thread count changes only the rounding. faer splits a one-column triangular solve by the
+/// A thread count changes only the rounding. faer appears to split a one-column solve by the
 /// thread count, and on two threads a block of columns goes through two half calls
 /// (`Ldlt::apply_inverse_block`), so the two schedules take different roundings to the same
 /// 1e-12 residual. Measured: 3.4e-16 relative over the 31 thesis cases before the half calls,
