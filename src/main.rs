@@ -1020,10 +1020,7 @@ fn sweep(cases: &[(PathBuf, helisim::case::Case)], out: &Path, jobs: usize) -> R
         String::from("case,set,model,U_star,Omega_star,Q_star,U_m_s,Omega_hz,tets,dofs,total_seconds,peak_rss_mb\n");
     let mut jsonl = String::new();
     for (_, case) in cases {
-        let file = out
-            .join(case.case.set.as_str())
-            .join(catalogue::file_name(case).trim_end_matches(".toml"))
-            .join("result.json");
+        let file = result_dir(out, case).join("result.json");
         let Ok(text) = std::fs::read_to_string(&file) else { continue };
         let recs = record::parse_json_lines(&text, &file.display().to_string()).map_err(|e| anyhow::anyhow!(e))?;
         for r in recs {

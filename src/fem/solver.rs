@@ -356,11 +356,11 @@ impl Ldlt {
                 // 3.9-4.3 s on 2 threads (docs/performance.md). The bits of the result change
                 // (U* by 1.4e-15 relative), not its accuracy: refinement runs to the same residual.
                 if k >= 2 && rayon::current_num_threads() >= 2 {
-                    let (a, b) = single.split_at_mut(k.div_ceil(2) * n);
-                    let (ka, kb) = (a.len() / n, b.len() / n);
+                    let ka = k.div_ceil(2);
+                    let (a, b) = single.split_at_mut(ka * n);
                     rayon::join(
                         || solve_in_place(&self.symbolic, l, a, n, ka, Par::Seq),
-                        || solve_in_place(&self.symbolic, l, b, n, kb, Par::Seq),
+                        || solve_in_place(&self.symbolic, l, b, n, k - ka, Par::Seq),
                     );
                 } else {
                     solve_in_place(&self.symbolic, l, &mut single, n, k, par);
