@@ -510,6 +510,9 @@ pub struct MeshSettings {
     /// Explicit growth of the size with the distance from a surface.
     #[serde(default)]
     pub grading: Option<f64>,
+    /// Explicit largest aspect ratio of the far-field cells (long along x; 1 = cubes).
+    #[serde(default)]
+    pub far_aspect: Option<f64>,
 }
 
 /// Allowed ranges of the explicit mesh sizes `(field, lowest, highest)`. The lower ends keep a
@@ -517,18 +520,19 @@ pub struct MeshSettings {
 /// 4.2 GB at tail size 0.055, 181k and 8.7 GB at 0.035 with a double-precision factor; the
 /// factor grows faster than the element count); the upper ends keep the filament and the body
 /// resolved at all.
-pub const MESH_SIZE_RANGES: [(&str, f64, f64); 5] = [
+pub const MESH_SIZE_RANGES: [(&str, f64, f64); 6] = [
     ("mesh.tail_size", 0.02, 0.2),
     ("mesh.body_size", 0.05, 1.0),
     ("mesh.wall_size", 0.2, 4.0),
     ("mesh.far_size", 0.3, 4.0),
     ("mesh.grading", 0.2, 2.0),
+    ("mesh.far_aspect", 1.0, 6.0),
 ];
 
 impl MeshSettings {
     /// The explicit sizes, in the order of [`MESH_SIZE_RANGES`].
-    pub fn explicit_sizes(&self) -> [Option<f64>; 5] {
-        [self.tail_size, self.body_size, self.wall_size, self.far_size, self.grading]
+    pub fn explicit_sizes(&self) -> [Option<f64>; 6] {
+        [self.tail_size, self.body_size, self.wall_size, self.far_size, self.grading, self.far_aspect]
     }
 
     /// The mesher's sizes for a tail form: the preset's ([`meshing::swimmer::MeshSizes::preset_for`]),
@@ -551,6 +555,7 @@ impl MeshSettings {
         s.far = self.far_size.unwrap_or(s.far);
         s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
         s.grading = self.grading.unwrap_or(s.grading);
+        s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
         s
     }
 }
@@ -574,6 +579,7 @@ impl Default for MeshSettings {
             wall_size: None,
             far_size: None,
             grading: None,
+            far_aspect: None,
         }
     }
 }

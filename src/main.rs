@@ -606,7 +606,7 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
 /// The sizes a mesh was made with, for the records: presets alone do not say it once explicit
 /// sizes override them.
 fn sizes_json(z: &meshing::swimmer::MeshSizes) -> serde_json::Value {
-    serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root})
+    serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root, "far_aspect": z.far_aspect})
 }
 
 fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {

@@ -264,6 +264,22 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
     let flow = nodal_flow(mesh, &stokes.dofs(), &values);
     let combined = StokesSolution { values, residual: Vec::new(), stats: sols[0].stats };
     let q = stokes.flux(&combined, markers::OUTLET);
+    // A discretisation indicator for the far field (docs/meshing.md, "Long far-field cells"): the
+    // weak flux through four cross-sections, which a locally conservative field would share
+    // with the outlet.
+    if std::env::var("HELISIM_FLUX_DEBUG").is_ok() {
+        let inlet = stokes.flux(&combined, markers::INLET);
+        let (lo, hi) =
+            mesh.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+        let sections: Vec<(f64, f64)> = [0.15, 0.3, 0.7, 0.85]
+            .iter()
+            .map(|f| {
+                let c = lo + f * (hi - lo);
+                (c, stokes.flux_at(&combined, c, 3.0))
+            })
+            .collect();
+        eprintln!("flux: outlet {q:.6e} inlet {inlet:.6e} sections {sections:?}");
+    }
     let loads = reaction[0].scaled(u).add(&reaction[1].scaled(w)).add(&reaction[2].scaled(tail_rate));
     // The tail's load is balanced by the motor: the motor torque on the tail is -T_tail.
     let motor_torque = -loads.tail_torque;

@@ -85,7 +85,11 @@ fn representative() -> Vec<(String, Case)> {
     out.push(("B3 sheared (travelling wave)".into(), c.clone()));
     c.solver.tail_model = helisim::case::TailModel::RigidHelix;
     c.mesh.tail_form = helisim::case::TailForm::Straight;
-    out.push(("B3 straight".into(), c));
+    out.push(("B3 straight".into(), c.clone()));
+    // Off the axis too: there the grid's z planes must run through the swimmer's axis, or the
+    // thin cylinder is carved into rows of wide chords (tail area +1.3 % before; docs/meshing.md).
+    c.placement.offset = 0.4;
+    out.push(("B3 straight off-center".into(), c));
     out
 }
 

@@ -16,6 +16,12 @@
 //! classes: the shape quality is bounded once and for all, whatever the grading. Refinement is
 //! driven by a size function `h(x)`: a tetrahedron is bisected while its longest edge exceeds
 //! `h` at its centroid.
+//!
+//! On a grid whose cells are stretched along x ([`graded_grid_stretched`]) the edges are
+//! measured in the metric that maps each cell back to its unstretched width,
+//! `|e|_s = sqrt((e_x / s(x))^2 + e_y^2 + e_z^2)` with `s` the cell's stretch at the centroid:
+//! bisection maps affinely with the cell, so a stretched cell's descendants are the stretched
+//! images of a cube's, and the size function sees them as it would see the cube's.
 
 use std::collections::HashMap;
 
@@ -36,10 +42,6 @@ struct Tagged {
 
 fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, (a[2] + b[2]) / 2.0]
-}
-
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 struct Refiner {
@@ -87,20 +89,33 @@ pub fn graded_box(
     max_levels: usize,
 ) -> LinearMesh {
     let (points, kuhn) = crate::structured::kuhn_box(lo, hi, n);
-    refine(points, kuhn, size, max_levels)
+    refine(points, kuhn, size, |_| 1.0, max_levels)
 }
 
 /// A graded mesh of the tensor-product grid `axes` (see [`crate::structured::kuhn_grid`]),
 /// refined like [`graded_box`]. Grid planes stay unions of faces at every level.
 pub fn graded_grid(axes: [&[f64]; 3], size: impl Fn([f64; 3]) -> f64 + Sync, max_levels: usize) -> LinearMesh {
+    graded_grid_stretched(axes, size, |_| 1.0, max_levels)
+}
+
+/// [`graded_grid`] on a grid whose cells are `stretch(x)` times longer along x than the size
+/// function should see them (see the module docs): the longest edge is measured with its x
+/// component divided by `stretch` at the centroid.
+pub fn graded_grid_stretched(
+    axes: [&[f64]; 3],
+    size: impl Fn([f64; 3]) -> f64 + Sync,
+    stretch: impl Fn(f64) -> f64 + Sync,
+    max_levels: usize,
+) -> LinearMesh {
     let (points, kuhn) = crate::structured::kuhn_grid(axes);
-    refine(points, kuhn, size, max_levels)
+    refine(points, kuhn, size, stretch, max_levels)
 }
 
 fn refine(
     points: Vec<[f64; 3]>,
     kuhn: Vec<[u32; 4]>,
     size: impl Fn([f64; 3]) -> f64 + Sync,
+    stretch: impl Fn(f64) -> f64 + Sync,
     max_levels: usize,
 ) -> LinearMesh {
     use rayon::prelude::*;
@@ -118,9 +133,13 @@ fn refine(
                     (p[0][1] + p[1][1] + p[2][1] + p[3][1]) / 4.0,
                     (p[0][2] + p[1][2] + p[2][2] + p[3][2]) / 4.0,
                 ];
+                let s = stretch(centroid[0]);
                 let longest = (0..4)
                     .flat_map(|i| (i + 1..4).map(move |j| (i, j)))
-                    .map(|(i, j)| dist(p[i], p[j]))
+                    .map(|(i, j)| {
+                        let e = [(p[i][0] - p[j][0]) / s, p[i][1] - p[j][1], p[i][2] - p[j][2]];
+                        (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+                    })
                     .fold(0.0, f64::max);
                 longest > size(centroid)
             })
@@ -163,6 +182,10 @@ fn refine(
 mod tests {
     use super::*;
     use crate::mesh::{dihedral_angles, tet_volume, TetMesh};
+
+    fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    }
 
     fn graded() -> LinearMesh {
         // Fine near the origin corner, coarse far away: a 16x grading.
@@ -223,5 +246,34 @@ mod tests {
                 (0..4).flat_map(|i| (i + 1..4).map(move |j| (i, j))).map(|(i, j)| dist(p[i], p[j])).fold(0.0, f64::max);
             assert!(longest <= h * (1.0 + 1e-12), "edge {longest} > h {h}");
         }
+    }
+
+    #[test]
+    fn stretched_cells_refine_as_their_unstretched_images() {
+        // A box three times longer along x than wide, in cells of aspect 3: measured with the
+        // stretch, every element must meet the size function, and the mesh must be the affine
+        // image of the cube's refinement (same element count, x scaled by 3).
+        let size = |p: [f64; 3]| (0.05 + 0.5 * (p[0] / 3.0).hypot(p[1]).hypot(p[2])).min(0.9);
+        let axes: Vec<f64> = (0..=2).map(|k| k as f64 * 0.5).collect();
+        let long: Vec<f64> = axes.iter().map(|x| 3.0 * x).collect();
+        let m = graded_grid_stretched([&long, &axes, &axes], size, |_| 3.0, 20);
+        let cube = graded_grid([&axes, &axes, &axes], |p| (0.05 + 0.5 * p[0].hypot(p[1]).hypot(p[2])).min(0.9), 20);
+        assert_eq!(m.tets.len(), cube.tets.len());
+        let vol: f64 = m.tets.iter().map(|t| tet_volume(t.map(|i| m.points[i as usize])).abs()).sum();
+        assert!((vol - 3.0).abs() < 1e-12, "volume {vol}");
+        let mut lo = 180.0f64;
+        for t in &m.tets {
+            let p = t.map(|i| m.points[i as usize]);
+            lo = dihedral_angles(p).iter().fold(lo, |a, &b| a.min(b));
+            let c = [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k] + p[3][k]) / 4.0);
+            let scaled = p.map(|q| [q[0] / 3.0, q[1], q[2]]);
+            let longest = (0..4)
+                .flat_map(|i| (i + 1..4).map(move |j| (i, j)))
+                .map(|(i, j)| dist(scaled[i], scaled[j]))
+                .fold(0.0, f64::max);
+            assert!(longest <= size(c) * (1.0 + 1e-12), "scaled edge {longest} > h {}", size(c));
+        }
+        // Stretched Kuhn shapes: the aspect-3 box's smallest dihedral angle is 18.4 degrees.
+        assert!(lo > 10.0, "smallest dihedral {lo}");
     }
 }

@@ -305,11 +305,12 @@ impl SwimmerDomain {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::helix::{Envelope, Handedness};
 
-    fn domain(b: f64, lambda: f64, tail: TailShape) -> SwimmerDomain {
+    /// A thesis swimmer in channel 1 (sharp rear rim), shared with the mesher's tests.
+    pub(crate) fn domain(b: f64, lambda: f64, tail: TailShape) -> SwimmerDomain {
         SwimmerDomain {
             channel_radius: 1.8,
             channel_length: 50.0,

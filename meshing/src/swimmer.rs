@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::bisection::graded_grid;
+use crate::bisection::graded_grid_stretched;
 use crate::carving::{carve, CarveStats, FeaturePlane};
 use crate::flips::{improve_topology, FlipStats};
 use crate::geometry::{SwimmerDomain, TailShape};
@@ -42,7 +42,21 @@ pub struct MeshSizes {
     /// At the tail's root (the centre of the body's rear face); `tail` unless a motion needs
     /// the root finer (the thesis' ALE ramp rises over `1/C = 0.05`).
     pub root: f64,
+    /// Largest aspect ratio (length along x over width) of the far-field elements: beyond
+    /// [`FAR_MARGIN`] channel radii from the swimmer the background cells grow along x, by
+    /// [`FAR_GROWTH`] per cell, up to this many times their width (1 keeps them cubes, as the
+    /// presets do: at 3, B3's Q* moves by -0.15 % and channel 2's U* by +0.2 %, an error the
+    /// far field's cubes do not have; docs/meshing.md).
+    pub far_aspect: f64,
 }
+
+/// Distance from the swimmer's ends, in channel radii, within which the background cells stay
+/// cubes (the swimmer's disturbance of the Poiseuille flow decays like `exp(-4.47 x / R)`; one
+/// radius gave the same results with long cells beyond).
+pub const FAR_MARGIN: f64 = 3.0;
+
+/// Growth of the background cells' length along x from one cell to the next beyond the margin.
+pub const FAR_GROWTH: f64 = 1.25;
 
 /// Named size sets; `coarse` and `fine` are `standard` scaled by 1.5 and 1/1.5 (all sizes but the
 /// far-field cap), so that three presets form a refinement sequence with a fixed ratio.
@@ -60,7 +74,8 @@ pub enum Preset {
 pub const PRESET_RATIO: f64 = 1.5;
 
 /// The standard preset of the helical tube ([`MeshSizes::preset`] says why these sizes).
-const STANDARD: MeshSizes = MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055 };
+const STANDARD: MeshSizes =
+    MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055, far_aspect: 1.0 };
 
 impl MeshSizes {
     /// Sizes of a preset for the helical tube (and the sheared cylinder).
@@ -102,6 +117,7 @@ impl MeshSizes {
             far: standard.far,
             grading: standard.grading,
             root: standard.root * scale,
+            far_aspect: standard.far_aspect,
         }
     }
 
@@ -109,11 +125,16 @@ impl MeshSizes {
         let ok = [self.tail, self.body, self.wall, self.far, self.grading, self.root]
             .iter()
             .all(|&v| v.is_finite() && v > 0.0);
-        if ok && self.tail <= self.far && self.body <= self.far && self.wall <= self.far {
+        if ok
+            && (1.0..=8.0).contains(&self.far_aspect)
+            && self.tail <= self.far
+            && self.body <= self.far
+            && self.wall <= self.far
+        {
             Ok(())
         } else {
             Err(MeshError::Parameter(format!(
-                "mesh sizes must be positive with tail, body, wall <= far (got {self:?})"
+                "mesh sizes must be positive with tail, body, wall <= far and far_aspect in 1..=8 (got {self:?})"
             )))
         }
     }
@@ -302,6 +323,102 @@ impl Surfaces<'_> {
     }
 }
 
+/// The background grid's planes along x, with each cell's stretch (its length over the width
+/// of the uniform cells next to it; 1 within the swimmer's neighbourhood).
+struct XAxis {
+    planes: Vec<f64>,
+    stretch: Vec<f64>,
+}
+
+impl XAxis {
+    fn stretch(&self, x: f64) -> f64 {
+        let i = self.planes.partition_point(|&p| p <= x).clamp(1, self.planes.len() - 1);
+        self.stretch[i - 1]
+    }
+}
+
+/// Grid planes along x: cells of about `far / sqrt 3` between the swimmer's ends widened by
+/// [`FAR_MARGIN`] channel radii, with planes at the rear face and the straight tail's tip; beyond,
+/// towards the inlet and the outlet, cells growing by [`FAR_GROWTH`] up to `far_aspect` times
+/// that length (shrunk together so that the last one ends at the channel's end).
+fn x_axis(d: &SwimmerDomain, sizes: &MeshSizes, x_in: f64, x_out: f64, tip: f64) -> XAxis {
+    let cell = sizes.far / 3f64.sqrt();
+    let margin = FAR_MARGIN * d.channel_radius;
+    // Less than a cell left beyond the margin stays in the uniform part (no sliver cells).
+    let (near_in, near_out) = if sizes.far_aspect > 1.0 {
+        let (a, b) = (tip - d.filament_radius - margin, d.body_length() + margin);
+        (if a - x_in < cell { x_in } else { a }, if x_out - b < cell { x_out } else { b })
+    } else {
+        (x_in, x_out)
+    };
+    let mut breaks = vec![near_in, tip, 0.0, near_out];
+    breaks.retain(|&x| x >= near_in && x <= near_out);
+    breaks.dedup();
+    let mut near = vec![near_in];
+    for w in breaks.windows(2) {
+        let n = ((w[1] - w[0]) / cell).round().max(1.0) as usize;
+        near.extend((1..=n).map(|k| if k == n { w[1] } else { w[0] + (w[1] - w[0]) * k as f64 / n as f64 }));
+    }
+    // Widths of the cells beyond a near end, over `length`: `unit` times 1.25, 1.25^2, ... (capped
+    // at `far_aspect`).
+    let grown = |length: f64, unit: f64| -> Vec<f64> {
+        if length <= 0.0 {
+            return Vec::new();
+        }
+        let mut w = Vec::new();
+        let (mut total, mut k) = (0.0, 1);
+        while total < length {
+            let next = unit * FAR_GROWTH.powi(k).min(sizes.far_aspect);
+            w.push(next);
+            total += next;
+            k += 1;
+        }
+        // Shrink all to fit (never stretch beyond `far_aspect`).
+        let scale = length / total;
+        w.iter().map(|x| x * scale).collect()
+    };
+    let first = near[1] - near[0];
+    let last = near[near.len() - 1] - near[near.len() - 2];
+    let inlet = grown(near_in - x_in, first);
+    let outlet = grown(x_out - near_out, last);
+    // Cells from the inlet inwards (the largest first), the uniform ones, then outwards to the
+    // outlet; the sums of the grown widths land on the near ends up to rounding, so those planes
+    // are set exactly.
+    let mut planes = vec![x_in];
+    let mut stretch = Vec::new();
+    for w in inlet.iter().rev() {
+        planes.push(planes[planes.len() - 1] + w);
+        stretch.push((w / first).max(1.0));
+    }
+    *planes.last_mut().unwrap() = near_in;
+    planes.extend(&near[1..]);
+    stretch.extend(std::iter::repeat_n(1.0, near.len() - 1));
+    for w in &outlet {
+        planes.push(planes[planes.len() - 1] + w);
+        stretch.push((w / last).max(1.0));
+    }
+    *planes.last_mut().unwrap() = x_out;
+    XAxis { planes, stretch }
+}
+
+/// Grid planes from `lo` to `hi` through 0 (the swimmer's axis), `w` apart, the outermost cell on
+/// each side widened to the end (or a new one, if at least half a cell is left).
+fn centred_planes(lo: f64, hi: f64, w: f64) -> Vec<f64> {
+    let side = |end: f64| -> Vec<f64> {
+        let n = (end.abs() / w).floor() as usize;
+        let mut p: Vec<f64> = (1..=n).map(|k| end.signum() * k as f64 * w).collect();
+        if end.abs() - n as f64 * w < 0.5 * w && !p.is_empty() {
+            p.pop();
+        }
+        p.push(end);
+        p
+    };
+    let mut planes: Vec<f64> = side(lo).into_iter().rev().collect();
+    planes.push(0.0);
+    planes.extend(side(hi));
+    planes
+}
+
 /// Mesh the fluid domain of `d` with the given sizes.
 pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, MeshReport), MeshError> {
     sizes.check()?;
@@ -310,18 +427,21 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     let (x_in, x_out) = (mid - 0.5 * d.channel_length, mid + 0.5 * d.channel_length);
     let cell = sizes.far / 3f64.sqrt();
     let tip = -d.helix.length();
-    let mut breaks = vec![x_in, tip, 0.0, x_out];
-    breaks.retain(|&x| x >= x_in && x <= x_out);
-    breaks.dedup();
-    let mut xs = vec![x_in];
-    for w in breaks.windows(2) {
-        let n = ((w[1] - w[0]) / cell).round().max(1.0) as usize;
-        xs.extend((1..=n).map(|k| if k == n { w[1] } else { w[0] + (w[1] - w[0]) * k as f64 / n as f64 }));
-    }
+    let xs = x_axis(d, sizes, x_in, x_out, tip);
     let rc = d.channel_radius;
     let n_yz = ((2.0 * rc) / cell).round().max(2.0) as usize;
     let ys: Vec<f64> = (0..=n_yz).map(|k| -rc + 2.0 * rc * k as f64 / n_yz as f64).collect();
-    let zs: Vec<f64> = ys.iter().map(|y| y + d.offset).collect();
+    // For the straight cylinder off the channel's axis the z planes still run through the
+    // swimmer's axis, as the y planes do: a lattice that is not symmetric about the thin
+    // cylinder carves it into rows of wide chords (B3 off the axis: tail area +1.3 %, against
+    // -0.19 % with these planes). The helical tube, which winds through the lattice anyway, keeps
+    // the planes of the channel: centred ones cost it 1-5 % more elements for changes within the
+    // remeshing noise (docs/meshing.md).
+    let zs = if d.offset != 0.0 && d.tail == TailShape::Straight {
+        centred_planes(d.offset - rc, d.offset + rc, ys[1] - ys[0])
+    } else {
+        ys.iter().map(|y| y + d.offset).collect()
+    };
     let size = |p: [f64; 3]| {
         let g = sizes.grading;
         let dt = d.tail_distance(p).max(0.0);
@@ -337,7 +457,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             .min(sizes.root + g * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
             .min(sizes.far)
     };
-    let background = graded_grid([&xs, &ys, &zs], size, 40);
+    let background = graded_grid_stretched([&xs.planes, &ys, &zs], size, |x| xs.stretch(x), 40);
     let debug = std::env::var("HELISIM_MESH_DEBUG").is_ok();
     if debug {
         eprintln!("background {} tets {:.2} s", background.tets.len(), t0.elapsed().as_secs_f64());
@@ -562,4 +682,75 @@ fn tail_edge_lengths(m: &TetMesh) -> f64 {
         })
         .sum();
     total / edges.len().max(1) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::TailShape;
+
+    fn b3() -> SwimmerDomain {
+        crate::geometry::tests::domain(0.2, 1.6, TailShape::Helical)
+    }
+
+    fn axis(far_aspect: f64) -> (XAxis, f64, f64) {
+        let d = b3();
+        let sizes = MeshSizes { far_aspect, ..MeshSizes::preset(Preset::Standard) };
+        let mid = d.mid_x();
+        let (x_in, x_out) = (mid - 25.0, mid + 25.0);
+        (x_axis(&d, &sizes, x_in, x_out, -d.helix.length()), x_in, x_out)
+    }
+
+    #[test]
+    fn far_cells_grow_along_x_only_away_from_the_swimmer() {
+        let (a, x_in, x_out) = axis(3.0);
+        let d = b3();
+        assert_eq!((a.planes[0], *a.planes.last().unwrap()), (x_in, x_out));
+        assert_eq!(a.stretch.len(), a.planes.len() - 1);
+        assert!(a.planes.contains(&0.0) && a.planes.contains(&-4.8), "feature planes kept");
+        let cell = 1.0 / 3f64.sqrt();
+        let (near_in, near_out) = (-4.8 - 0.05 - FAR_MARGIN * 1.8, d.body_length() + FAR_MARGIN * 1.8);
+        let mut widest: f64 = 0.0;
+        for (k, w) in a.planes.windows(2).enumerate() {
+            let width = w[1] - w[0];
+            assert!(width > 0.0, "planes increase");
+            if w[0] >= near_in - 1e-12 && w[1] <= near_out + 1e-12 {
+                assert_eq!(a.stretch[k], 1.0, "cubes near the swimmer");
+                assert!((width / cell - 1.0).abs() < 0.2, "near width {width}");
+            } else {
+                assert!(a.stretch[k] > 1.0 && a.stretch[k] <= 3.0 * (1.0 + 1e-9), "stretch {}", a.stretch[k]);
+                assert!((a.stretch(0.5 * (w[0] + w[1])) - a.stretch[k]).abs() == 0.0);
+            }
+            widest = widest.max(a.stretch[k]);
+        }
+        // Long enough a channel reaches the full aspect ratio (up to the fitting scale).
+        assert!(widest > 2.5, "widest stretch {widest}");
+        // Neighbouring cells differ by at most the growth factor (and the fitting).
+        for w in a.planes.windows(3) {
+            let r = (w[2] - w[1]) / (w[1] - w[0]);
+            assert!(r < 1.3 * FAR_GROWTH && r > 1.0 / (1.3 * FAR_GROWTH), "neighbour ratio {r}");
+        }
+    }
+
+    #[test]
+    fn a_short_channel_leaves_no_sliver_cells() {
+        // B3 in a 19.9-long channel: 0.1 and 0.15 beyond the margins, less than a cell.
+        let mut d = b3();
+        d.channel_length = 19.9;
+        let sizes = MeshSizes { far_aspect: 3.0, ..MeshSizes::preset(Preset::Standard) };
+        let mid = d.mid_x();
+        let a = x_axis(&d, &sizes, mid - 9.95, mid + 9.95, -d.helix.length());
+        let narrowest = a.planes.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        assert!(narrowest > 0.5 / 3f64.sqrt(), "narrowest cell {narrowest}: {:?}", a.planes);
+    }
+
+    #[test]
+    fn far_aspect_one_keeps_the_uniform_grid() {
+        let (a, x_in, x_out) = axis(1.0);
+        assert!(a.stretch.iter().all(|&s| s == 1.0));
+        assert_eq!((a.planes[0], *a.planes.last().unwrap()), (x_in, x_out));
+        let (lo, hi) =
+            a.planes.windows(2).map(|w| w[1] - w[0]).fold((f64::INFINITY, 0.0f64), |(l, h), w| (l.min(w), h.max(w)));
+        assert!(hi / lo < 1.3, "uniform cells {lo}..{hi}");
+    }
 }
