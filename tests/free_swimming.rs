@@ -137,7 +137,7 @@ fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
 /// refinement"). Measured: standard +0.93 / +0.48 / +1.00 % from the extrapolated U*, Omega*,
 /// Q*. U* and Omega* are asserted within the 1 %; Q*, at the bound, is printed only.
 #[test]
-#[ignore = "three B3 meshes up to 1.44M DOFs: about 5 minutes, 9 GB"]
+#[ignore = "three B3 meshes up to 1.44M DOFs: about 3 minutes, 9 GB"]
 fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
     let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(|p| {
         let s = MeshSizes::preset(p);
