@@ -126,7 +126,7 @@ impl MeshSizes {
             .iter()
             .all(|&v| v.is_finite() && v > 0.0);
         if ok
-            && (1.0..=8.0).contains(&self.far_aspect)
+            && (1.0..=6.0).contains(&self.far_aspect)
             && self.tail <= self.far
             && self.body <= self.far
             && self.wall <= self.far
@@ -134,7 +134,7 @@ impl MeshSizes {
             Ok(())
         } else {
             Err(MeshError::Parameter(format!(
-                "mesh sizes must be positive with tail, body, wall <= far and far_aspect in 1..=8 (got {self:?})"
+                "mesh sizes must be positive with tail, body, wall <= far and far_aspect in 1..=6 (got {self:?})"
             )))
         }
     }
