@@ -30,11 +30,11 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
     }
     let (a, b) = (&results[0], &results[1]);
     // The single-precision factor is close enough to the matrix that refinement reaches the
-    // 1e-12 residual in a few steps without GMRES (measured 4-5; with the regularisation
-    // `delta = 1e-6` it took 54-74, most of them GMRES: src/fem/solver.rs
-    // `REGULARISATION_DELTA_SINGLE`).
+    // 1e-12 residual in a few steps without GMRES: 2 with METIS on the vertex graph (src/fem/
+    // ordering.rs), 4-5 with the node graph before it, and 54-74 with the regularisation
+    // `delta = 1e-6`, most of them GMRES (src/fem/solver.rs `REGULARISATION_DELTA_SINGLE`).
     for (steps, residual) in a.solves.iter().chain(&b.solves) {
-        assert!(*steps <= 8 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
+        assert!(*steps <= 3 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
     }
     // On the axis the configuration is rotation invariant: only the mesh differs.
     assert!(((a.u_star - b.u_star) / a.u_star).abs() < 0.03, "U* {} vs {}", a.u_star, b.u_star);

@@ -160,13 +160,16 @@ fn vertex_volume(points: &[[f64; 3]], t: &[u32]) -> f64 {
 /// `x` (VTK order) over a degree-2 quadrature rule's points and the vertices.
 pub fn jacobian_ratio(x: &[[f64; 3]; 10]) -> f64 {
     let straight = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
-    // The rule is built once: this is called for every element by the quality passes.
-    static RULE: std::sync::OnceLock<crate::quadrature::Rule<3>> = std::sync::OnceLock::new();
-    let rule = RULE.get_or_init(|| tet_gm(2));
+    // The shape gradients at the points are computed once: this is called for every element by
+    // the quality passes, and for every trial position of the smoothing's pattern search.
+    static GRADIENTS: std::sync::OnceLock<Vec<[[f64; 3]; 10]>> = std::sync::OnceLock::new();
+    let gradients = GRADIENTS.get_or_init(|| {
+        let rule = tet_gm(2);
+        rule.points.iter().chain(&p2::REF_VERTICES).map(|&xi| p2::shape_gradients(xi)).collect()
+    });
     let mut min = f64::INFINITY;
-    for xi in rule.points.iter().chain(&p2::REF_VERTICES) {
-        let (_, d) = p2::jacobian(x, *xi);
-        min = min.min(d / straight);
+    for g in gradients {
+        min = min.min(p2::jacobian_det_with(x, g) / straight);
     }
     min
 }
@@ -177,14 +180,31 @@ pub fn dihedral_range(p: [[f64; 3]; 4]) -> Option<(f64, f64)> {
     if tet_volume(p) <= 0.0 {
         return None;
     }
-    Some(dihedral_angles(p).iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d))))
+    // The angle `180 - acos(c)` grows with the cosine `c`, so the extremes need two `acos`, not
+    // six (the quality passes call this millions of times).
+    let (lo, hi) =
+        dihedral_cosines(p).iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &c| (l.min(c), h.max(c)));
+    Some((dihedral_of_cosine(lo), dihedral_of_cosine(hi)))
 }
 
 /// The six dihedral angles of a straight tetrahedron, degrees.
 pub fn dihedral_angles(p: [[f64; 3]; 4]) -> [f64; 6] {
+    dihedral_cosines(p).map(dihedral_of_cosine)
+}
+
+/// The two faces of [`TET_FACES`] that contain each edge of [`TET_EDGES`], in face order.
+const EDGE_FACES: [[usize; 2]; 6] = [[0, 1], [0, 2], [0, 3], [1, 3], [1, 2], [2, 3]];
+
+/// The dihedral angle (degrees) whose outward face normals make the angle `acos(c)`.
+fn dihedral_of_cosine(c: f64) -> f64 {
+    180.0 - c.acos().to_degrees()
+}
+
+/// Cosines of the angles between the outward normals of the two faces at each edge.
+fn dihedral_cosines(p: [[f64; 3]; 4]) -> [f64; 6] {
     // The dihedral angle at edge (a, b) is the angle between the faces containing it, i.e.
     // pi minus the angle between their outward normals.
-    let normal = |f: usize| {
+    let normals: [[f64; 3]; 4] = std::array::from_fn(|f| {
         let [a, b, c] = TET_FACES[f];
         let n = cross(sub(p[b], p[a]), sub(p[c], p[a]));
         let opp = p[p2::OPPOSITE[f]];
@@ -193,16 +213,11 @@ pub fn dihedral_angles(p: [[f64; 3]; 4]) -> [f64; 6] {
         } else {
             n
         }
-    };
-    let normals: Vec<[f64; 3]> = (0..4).map(normal).collect();
-    let mut out = [0.0; 6];
-    for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
-        let fs: Vec<usize> = (0..4).filter(|&f| TET_FACES[f].contains(&a) && TET_FACES[f].contains(&b)).collect();
-        let (n1, n2) = (normals[fs[0]], normals[fs[1]]);
-        let c = (dot(n1, n2) / (norm(n1) * norm(n2))).clamp(-1.0, 1.0);
-        out[k] = 180.0 - c.acos().to_degrees();
-    }
-    out
+    });
+    EDGE_FACES.map(|[f1, f2]| {
+        let (n1, n2) = (normals[f1], normals[f2]);
+        (dot(n1, n2) / (norm(n1) * norm(n2))).clamp(-1.0, 1.0)
+    })
 }
 
 impl TetMesh {
@@ -550,4 +565,71 @@ pub fn tri_p2_tangents(x: &[[f64; 3]], s: f64, t: f64) -> ([f64; 3], [f64; 3]) {
 /// Determinant helper re-exported for callers that build their own maps.
 pub fn det(j: &[[f64; 3]; 3]) -> f64 {
     det3(j)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic points in the unit cube (a linear congruential generator).
+    fn points(n: usize) -> Vec<[f64; 3]> {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n).map(|_| [next(), next(), next()]).collect()
+    }
+
+    #[test]
+    fn edge_faces_are_the_faces_containing_each_edge() {
+        for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+            let fs: Vec<usize> = (0..4).filter(|&f| TET_FACES[f].contains(&a) && TET_FACES[f].contains(&b)).collect();
+            assert_eq!(fs, EDGE_FACES[k].to_vec(), "edge {k}");
+        }
+    }
+
+    /// `dihedral_range` takes `acos` of the extreme cosines only; it must give exactly the
+    /// extremes of the six angles (the meshes and the quality passes depend on its bits).
+    #[test]
+    fn dihedral_range_is_exactly_the_extremes_of_the_six_angles() {
+        let p = points(4000);
+        let mut checked = 0;
+        for t in p.chunks(4) {
+            let t = [t[0], t[1], t[2], t[3]];
+            match dihedral_range(t) {
+                None => assert!(tet_volume(t) <= 0.0),
+                Some((lo, hi)) => {
+                    let angles = dihedral_angles(t);
+                    let expected = angles.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
+                    assert_eq!((lo.to_bits(), hi.to_bits()), (expected.0.to_bits(), expected.1.to_bits()), "{t:?}");
+                    assert!((angles.iter().sum::<f64>() - 360.0).abs() < 360.0, "six angles of a tetrahedron");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 400, "{checked} positive tetrahedra");
+    }
+
+    /// The stored shape gradients give exactly the determinants of `p2::jacobian` at the points.
+    #[test]
+    fn jacobian_ratio_equals_the_pointwise_jacobian_minimum() {
+        let p = points(10);
+        let mut x = [[0.0; 3]; 10];
+        x[..4].copy_from_slice(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+            // Mid-nodes displaced off their edges by up to 0.1: a curved element.
+            x[4 + k] = [0, 1, 2].map(|i| 0.5 * (x[a][i] + x[b][i]) + 0.2 * (p[k][i] - 0.5));
+        }
+        let straight = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
+        let rule = tet_gm(2);
+        let expected = rule
+            .points
+            .iter()
+            .chain(&p2::REF_VERTICES)
+            .map(|&xi| p2::jacobian(&x, xi).1 / straight)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(jacobian_ratio(&x).to_bits(), expected.to_bits());
+        assert!(expected < 1.0 && expected > 0.0, "{expected}");
+    }
 }

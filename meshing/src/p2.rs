@@ -77,7 +77,15 @@ pub fn shape_p1(xi: [f64; 3]) -> [f64; 4] {
 /// Jacobian `dx/dxi` (row `i` = component `i` of x) of the P2 map of `nodes` at `xi`, and its
 /// determinant.
 pub fn jacobian(nodes: &[[f64; 3]; 10], xi: [f64; 3]) -> ([[f64; 3]; 3], f64) {
-    let g = shape_gradients(xi);
+    jacobian_with(nodes, &shape_gradients(xi))
+}
+
+/// The determinant of [`jacobian`], with the shape gradients `g` at the point given.
+pub fn jacobian_det_with(nodes: &[[f64; 3]; 10], g: &[[f64; 3]; 10]) -> f64 {
+    jacobian_with(nodes, g).1
+}
+
+fn jacobian_with(nodes: &[[f64; 3]; 10], g: &[[f64; 3]; 10]) -> ([[f64; 3]; 3], f64) {
     let mut j = [[0.0; 3]; 3];
     for a in 0..10 {
         for i in 0..3 {

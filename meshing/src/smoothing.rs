@@ -86,7 +86,14 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize, measure: AngleMeasur
         }
     }
     let find_bad = |m: &TetMesh| -> Vec<usize> {
-        (0..m.tets.len()).into_par_iter().filter(|&t| score(m, t, measure) < target).collect()
+        // `score < target`, with the Jacobian only where the angles pass.
+        (0..m.tets.len())
+            .into_par_iter()
+            .filter(|&t| {
+                let x = m.tet_points(t);
+                angle_score_of(&x, measure) < target || (m.curved[t] && 50.0 * jacobian_ratio(&x) < target)
+            })
+            .collect()
     };
     let mut stats = SmoothStats::default();
     let mut bad = find_bad(m);
@@ -237,11 +244,25 @@ fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Op
     // A move may not trade a straight element's shape for a curved neighbour's Jacobian: no
     // element's angle score may drop below the smaller of its current one and 9 degrees.
     let floor: Vec<f64> = patch.tets.iter().map(|(x, _)| angle_score_of(x, measure).min(9.0)).collect();
+    // Accepts `p` if every element keeps its floor and the star's score beats the best, which is
+    // decided without the curved Jacobians (the expensive part) wherever an angle already fails.
     let mut try_at = |p: [f64; 3], best: &mut (f64, [f64; 3])| {
         patch.set(p);
-        let keeps = patch.tets.iter().zip(&floor).all(|((x, _), &f)| angle_score_of(x, measure) >= f);
-        let s = patch.score(measure);
-        if keeps && s > best.0 {
+        let mut s = f64::INFINITY;
+        for ((x, _), &f) in patch.tets.iter().zip(&floor) {
+            let a = angle_score_of(x, measure);
+            if a < f {
+                return false;
+            }
+            s = s.min(a);
+        }
+        for (x, _) in patch.tets.iter().filter(|(_, curved)| *curved) {
+            if s <= best.0 {
+                return false;
+            }
+            s = s.min(50.0 * jacobian_ratio(x));
+        }
+        if s > best.0 {
             *best = (s, p);
             true
         } else {

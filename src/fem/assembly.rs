@@ -115,19 +115,97 @@ pub fn assemble_stokes(mesh: &TetMesh, th: &TaylorHood, mu: f64, rules: &Rules, 
                 m
             })
             .collect();
-        for (t, m) in (start..end).zip(mats) {
-            let dofs = th.element_dofs(&mesh.tets[t]);
-            for (j, &cj) in dofs.iter().enumerate() {
-                let (a, b) = (matrix.col_ptr[cj], matrix.col_ptr[cj + 1]);
-                let rows = &matrix.row_idx[a..b];
-                for (i, &ri) in dofs.iter().enumerate() {
-                    let v = m[i * 34 + j];
-                    if v != 0.0 {
-                        let k = rows.binary_search(&ri).expect("pattern covers the element");
-                        matrix.values[a + k] += v;
+        // Each column range belongs to one task, which adds its entries element by element in
+        // element order: the sums, and so the bits, do not depend on the number of tasks.
+        let dofs: Vec<[usize; 34]> = (start..end).map(|t| th.element_dofs(&mesh.tets[t])).collect();
+        let CscMatrix { col_ptr, row_idx, values, .. } = &mut *matrix;
+        let (col_ptr, row_idx) = (&*col_ptr, &*row_idx);
+        column_ranges(col_ptr, values, rayon::current_num_threads()).into_par_iter().for_each(
+            |(cols, offset, values)| {
+                for (m, dofs) in mats.iter().zip(&dofs) {
+                    for (j, &cj) in dofs.iter().enumerate() {
+                        if !cols.contains(&cj) {
+                            continue;
+                        }
+                        let (a, b) = (col_ptr[cj], col_ptr[cj + 1]);
+                        let rows = &row_idx[a..b];
+                        let at =
+                            |row: usize| a + rows.binary_search(&row).expect("pattern covers the element") - offset;
+                        // A node's three velocity rows are adjacent in every column of the pattern:
+                        // one search per node.
+                        for node in 0..10 {
+                            let v = [0, 1, 2].map(|c| m[(3 * node + c) * 34 + j]);
+                            if v != [0.0; 3] {
+                                let k = at(dofs[3 * node]);
+                                for (c, v) in v.into_iter().enumerate() {
+                                    if v != 0.0 {
+                                        values[k + c] += v;
+                                    }
+                                }
+                            }
+                        }
+                        for i in 30..34 {
+                            let v = m[i * 34 + j];
+                            if v != 0.0 {
+                                values[at(dofs[i])] += v;
+                            }
+                        }
                     }
                 }
-            }
+            },
+        );
+    }
+}
+
+/// Split the columns of a compressed-column matrix (pointers `col_ptr`) into `parts` ranges of
+/// about equal numbers of entries: each range, the offset of its first entry and its slice of
+/// `values`.
+fn column_ranges<'v>(
+    col_ptr: &[usize],
+    values: &'v mut [f64],
+    parts: usize,
+) -> Vec<(std::ops::Range<usize>, usize, &'v mut [f64])> {
+    let n = col_ptr.len() - 1;
+    let nnz = values.len();
+    let mut out = Vec::with_capacity(parts);
+    let mut rest: &mut [f64] = values;
+    let mut first = 0;
+    for p in 1..=parts {
+        let last = if p == parts { n } else { col_ptr.partition_point(|&e| e < nnz * p / parts).min(n).max(first) };
+        let (offset, end) = (col_ptr[first], col_ptr[last]);
+        let (mine, tail) = rest.split_at_mut(end - offset);
+        out.push((first..last, offset, mine));
+        rest = tail;
+        first = last;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scatter splits the columns among the threads, each adding in element order: the
+    /// assembled values must not depend on the number of threads, to the bit.
+    #[test]
+    fn assembled_values_do_not_depend_on_the_thread_count() {
+        let mesh = meshing::structured::sphere_in_closed_tube(0.3, 1.0, 4.0, 4, 8).expect("mesh");
+        let th = TaylorHood::new(&mesh);
+        let assemble = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+            pool.install(|| {
+                let mut a = stokes_pattern(&mesh, &th);
+                assemble_stokes(&mesh, &th, 1.3, &Rules::default(), &mut a);
+                a
+            })
+        };
+        let one = assemble(1);
+        assert!(one.values.iter().any(|&v| v != 0.0));
+        for threads in [2, 3, 5] {
+            let many = assemble(threads);
+            assert_eq!(one.col_ptr, many.col_ptr);
+            let same = one.values.iter().zip(&many.values).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{threads} threads");
         }
     }
 }

@@ -164,6 +164,9 @@ impl<'m> Stokes<'m> {
         let ((full, t_assembly), (order, t_ordering)) = rayon::join(
             || {
                 let mut full = stokes_pattern(mesh, &th);
+                if super::solver::solve_debug() {
+                    eprintln!("pattern {:.2} s", t0.elapsed().as_secs_f64());
+                }
                 assemble_stokes(mesh, &th, mu, &rules, &mut full);
                 (full, t0.elapsed().as_secs_f64())
             },
