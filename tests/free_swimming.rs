@@ -134,8 +134,9 @@ fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
 
 /// The same study refined uniformly: the grading scales with the sizes too (1.2, 0.8, 0.533), so
 /// the elements at a distance from the swimmer refine as well (docs/validation.md, "Uniform
-/// refinement"). Measured: standard +0.93 / +0.48 / +1.00 % from the extrapolated U*, Omega*,
-/// Q*. U* and Omega* are asserted within the 1 %; Q*, at the bound, is printed only.
+/// refinement"). Measured: standard +0.85 / +0.45 / +0.93 % from the extrapolated U*, Omega*,
+/// Q* (+0.93 / +0.48 / +1.00 % before the eighth session's pulled mid-nodes made the coarse
+/// level's tail area right; Q* was then printed only).
 #[test]
 #[ignore = "three B3 meshes up to 1.44M DOFs: about 3 minutes, 9 GB"]
 fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
@@ -146,5 +147,11 @@ fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
     });
     let [(_, u), (_, w), (_, q)] = richardson_study(levels);
     println!("uniform refinement: standard U* {:+.2} %, Omega* {:+.2} %, Q* {:+.2} %", 100.0 * u, 100.0 * w, 100.0 * q);
-    assert!(u.abs() < 0.01 && w.abs() < 0.01, "standard U* {:+.2} %, Omega* {:+.2} %", 100.0 * u, 100.0 * w);
+    assert!(
+        u.abs() < 0.01 && w.abs() < 0.01 && q.abs() < 0.01,
+        "standard U* {:+.2} %, Omega* {:+.2} %, Q* {:+.2} %",
+        100.0 * u,
+        100.0 * w,
+        100.0 * q
+    );
 }

@@ -1,5 +1,5 @@
 //! The swimmer mesher on representative thesis robots: A1 (long wave), B3, D6 (six waves, the
-//! hardest), on the channel axis and 0.4 off it, at the standard preset (the full sweep, both
+//! hardest), on the channel axis and 0.4 off it, at the standard preset, and B2 at the coarse one (the full sweep, both
 //! presets, is `cargo test --release swimmer_mesh_full_sweep -- --ignored --nocapture`).
 
 use helisim::case::{Case, MeshPreset};
@@ -69,8 +69,8 @@ fn file_misses(case: &Case, missed: Vec<String>, misses: &mut Vec<String>, repor
 fn representative() -> Vec<(String, Case)> {
     let mut out = Vec::new();
     for (set, robot) in [("channel1-center", "A1"), ("channel1-center", "B3"), ("channel1-experiment", "D6")] {
-        // The standard preset, for which the issue's targets are claimed (at the coarse one 6 of
-        // the 55 case files miss the tail-area target, and A1 moved off the axis does: -0.66 %).
+        // The standard preset, for which the issue's targets are claimed (at the coarse one A2 off
+        // the axis misses the tail-area target, -0.51 %, and A1 moved off the axis does: -0.61 %).
         let mut c = load(set, robot);
         c.mesh.preset = MeshPreset::Standard;
         out.push((format!("{robot} center"), c.clone()));
@@ -90,6 +90,13 @@ fn representative() -> Vec<(String, Case)> {
     // thin cylinder is carved into rows of wide chords (tail area +1.3 % before; docs/meshing.md).
     c.placement.offset = 0.4;
     out.push(("B3 straight off-center".into(), c));
+    // A coarse helix: where a curved face is too curved for its element, its mid-nodes must be
+    // pulled towards the chords only as far as needed. Put onto the chords, the neighbouring thin
+    // faces folded and B2's tail area came out +1.37 % (docs/meshing.md, "Pulled, not
+    // straightened"); now +0.16 %.
+    let mut c = load("channel1-center", "B2");
+    c.mesh.preset = MeshPreset::Coarse;
+    out.push(("B2 coarse".into(), c));
     out
 }
 

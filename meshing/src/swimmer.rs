@@ -157,7 +157,8 @@ pub struct MeshReport {
     pub tail_edges_around: f64,
     /// Boundary edges whose end vertices share no surface (their mid-node stays straight).
     pub straight_boundary_edges: usize,
-    /// Mid-nodes put back on their chords because their element would have inverted.
+    /// Mid-nodes pulled towards (or onto) their chords because their element would have
+    /// inverted.
     pub straightened_edges: usize,
     /// Tetrahedra with every edge on the boundary, split at their centroid
     /// ([`crate::closed_elements`]).
@@ -639,30 +640,56 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     Ok((mesh, report))
 }
 
-/// Put every mid-node of each element whose curved Jacobian ratio is below 0.05 on its chord
-/// (repeated, as this can push a neighbour below); returns the number of nodes moved.
+/// Curved Jacobian ratio below which an element counts as (nearly) inverted.
+const INVERTED_RATIO: f64 = 0.05;
+/// Ratio an element pulled towards its chords must reach.
+const PULLED_RATIO: f64 = 0.1;
+
+/// Pull the mid-nodes of each element whose curved Jacobian ratio is below [`INVERTED_RATIO`]
+/// towards their chords, `m = c + f (m0 - c)` with `c` the chord's midpoint, `m0` the node's
+/// position and `f = 1/2, 1/4, ...` until the element's ratio reaches [`PULLED_RATIO`] (onto the
+/// chord, `f = 0`, below `f = 1/128`); repeated, as a shared node moved can push a neighbour
+/// below. Returns the number of mid-nodes moved.
+///
+/// Why not straight onto the chord at once (until the eighth session): a boundary edge is shared
+/// by two boundary faces, and putting it on its chord for one element leaves the neighbouring
+/// face with one straight edge beside curved ones. On a thin surface triangle whose curved edges
+/// sag by more than its height, that face folds: the normal of its P2 map turns almost into the
+/// surface, and the face counts much more area than it covers. B2 at the coarse preset: 434
+/// mid-nodes on chords, tail area +1.37 %; pulled only as far as needed, +0.16 %.
 fn straighten_inverted(mesh: &mut TetMesh) -> usize {
-    let mut straightened = 0;
-    for _ in 0..5 {
+    let mut moved = std::collections::BTreeSet::new();
+    for _ in 0..10 {
         let bad: Vec<usize> =
-            (0..mesh.tets.len()).into_par_iter().filter(|&t| mesh.jacobian_ratios(t) < 0.05).collect();
+            (0..mesh.tets.len()).into_par_iter().filter(|&t| mesh.jacobian_ratios(t) < INVERTED_RATIO).collect();
         if bad.is_empty() {
             break;
         }
         for t in bad {
             let tet = mesh.tets[t];
-            for (k, &(a, b)) in crate::p2::TET_EDGES.iter().enumerate() {
+            let start: [[f64; 3]; 6] = std::array::from_fn(|k| mesh.points[tet[4 + k] as usize]);
+            let chord: [[f64; 3]; 6] = std::array::from_fn(|k| {
+                let (a, b) = crate::p2::TET_EDGES[k];
                 let (pa, pb) = (mesh.points[tet[a] as usize], mesh.points[tet[b] as usize]);
-                let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
-                if mesh.points[tet[4 + k] as usize] != mid {
-                    mesh.points[tet[4 + k] as usize] = mid;
-                    straightened += 1;
+                [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]))
+            });
+            let mut f = 0.5;
+            loop {
+                let f_now = if f < 1.0 / 128.0 { 0.0 } else { f };
+                for k in 0..6 {
+                    mesh.points[tet[4 + k] as usize] =
+                        [0, 1, 2].map(|i| chord[k][i] + f_now * (start[k][i] - chord[k][i]));
                 }
+                if f_now == 0.0 || crate::mesh::jacobian_ratio(&mesh.tet_points(t)) >= PULLED_RATIO {
+                    break;
+                }
+                f *= 0.5;
             }
+            moved.extend((0..6).filter(|&k| start[k] != chord[k]).map(|k| tet[4 + k]));
         }
         mesh.update_curved();
     }
-    straightened
+    moved.len()
 }
 
 /// Mean length of the (straight) boundary edges on the tail.
