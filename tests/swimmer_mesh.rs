@@ -1,6 +1,7 @@
 //! The swimmer mesher on representative thesis robots: A1 (long wave), B3, D6 (six waves, the
-//! hardest), on the channel axis and 0.4 off it, at the standard preset, and B2 at the coarse one (the full sweep, both
-//! presets, is `cargo test --release swimmer_mesh_full_sweep -- --ignored --nocapture`).
+//! hardest), on the channel axis and 0.4 off it, at the standard preset, and B2 at the coarse
+//! one (the full sweep, both presets, is `cargo test --release swimmer_mesh_full_sweep --
+//! --ignored --nocapture`).
 
 use helisim::case::{Case, MeshPreset};
 use helisim::swimming::{domain, mesh_sizes};
