@@ -603,7 +603,9 @@ mod tests {
                     let angles = dihedral_angles(t);
                     let expected = angles.iter().fold((180.0f64, 0.0f64), |(l, h), &d| (l.min(d), h.max(d)));
                     assert_eq!((lo.to_bits(), hi.to_bits()), (expected.0.to_bits(), expected.1.to_bits()), "{t:?}");
-                    assert!((angles.iter().sum::<f64>() - 360.0).abs() < 360.0, "six angles of a tetrahedron");
+                    // The dihedral angles of a tetrahedron sum to between 2 pi and 3 pi.
+                    let sum: f64 = angles.iter().sum();
+                    assert!(sum > 360.0 && sum < 540.0, "dihedral angles summing to {sum}");
                     checked += 1;
                 }
             }

@@ -61,6 +61,12 @@ pub fn score(m: &TetMesh, t: usize, measure: AngleMeasure) -> f64 {
     score_of(&m.tet_points(t), m.curved[t], measure)
 }
 
+/// Whether `score_of(x, curved, measure) < target`, computing the curved Jacobian only when the
+/// angles alone do not decide it.
+fn scores_below(x: &[[f64; 3]; 10], curved: bool, measure: AngleMeasure, target: f64) -> bool {
+    angle_score_of(x, measure) < target || (curved && 50.0 * jacobian_ratio(x) < target)
+}
+
 fn score_of(x: &[[f64; 3]; 10], curved: bool, measure: AngleMeasure) -> f64 {
     let q = angle_score_of(x, measure);
     if curved {
@@ -86,13 +92,9 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize, measure: AngleMeasur
         }
     }
     let find_bad = |m: &TetMesh| -> Vec<usize> {
-        // `score < target`, with the Jacobian only where the angles pass.
         (0..m.tets.len())
             .into_par_iter()
-            .filter(|&t| {
-                let x = m.tet_points(t);
-                angle_score_of(&x, measure) < target || (m.curved[t] && 50.0 * jacobian_ratio(&x) < target)
-            })
+            .filter(|&t| scores_below(&m.tet_points(t), m.curved[t], measure, target))
             .collect()
     };
     let mut stats = SmoothStats::default();
