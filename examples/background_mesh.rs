@@ -17,6 +17,7 @@ fn main() {
         rim_radius: 0.08,
         helix: Helix::new(b, lambda, 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0).unwrap(),
         filament_radius: 0.05,
+        root_taper: None,
         tail: TailShape::Helical,
     };
     let mid = d.mid_x();

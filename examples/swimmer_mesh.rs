@@ -32,6 +32,7 @@ fn main() {
         rim_radius: 0.08,
         helix: Helix::new(num(0, 0.2), num(1, 1.6), 4.8, envelope, Handedness::Left, 0.0).unwrap(),
         filament_radius: 0.05,
+        root_taper: None,
         tail,
     };
     let (m, r) = swimmer_mesh(&d, &MeshSizes::preset(preset)).unwrap();

@@ -513,7 +513,22 @@ pub struct MeshSettings {
     /// Explicit largest aspect ratio of the far-field cells (long along x; 1 = cubes).
     #[serde(default)]
     pub far_aspect: Option<f64>,
+    /// Experimental: the anisotropic shell around the helical tube, its outer radius over the
+    /// filament radius ([`meshing::shell`]; unset: no shell).
+    #[serde(default)]
+    pub shell_ratio: Option<f64>,
+    /// Prism layers of the shell (with `shell_ratio`).
+    #[serde(default = "d_shell_layers")]
+    pub shell_layers: usize,
 }
+
+/// Allowed range of `mesh.shell_ratio` (experimental; only 3 is measured, docs/meshing.md). Below
+/// 2 the shell saves little (B6, lowered to 2.04 by its turns: 143k -> 138k tetrahedra); beyond
+/// 3.5 the mesher would lower the ratio for most thesis tails anyway (`rho kappa <= 0.6`; B3 at
+/// 4 reaches 0.65).
+pub const SHELL_RATIO_RANGE: (f64, f64) = (2.0, 3.5);
+/// Allowed range of `mesh.shell_layers`.
+pub const SHELL_LAYERS_RANGE: (usize, usize) = (1, 6);
 
 /// Allowed ranges of the explicit mesh sizes `(field, lowest, highest)`. The lower ends keep a
 /// mistyped size from asking for more memory than a workstation has (B3: 121k tetrahedra and
@@ -556,11 +571,15 @@ impl MeshSettings {
         s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
         s.grading = self.grading.unwrap_or(s.grading);
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
+        s.shell = self.shell_ratio.map(|ratio| meshing::shell::Shell { ratio, layers: self.shell_layers });
         s
     }
 }
 fn d_rim_fillet() -> f64 {
     0.08
+}
+fn d_shell_layers() -> usize {
+    3
 }
 fn d_preset() -> MeshPreset {
     MeshPreset::Standard
@@ -580,6 +599,8 @@ impl Default for MeshSettings {
             far_size: None,
             grading: None,
             far_aspect: None,
+            shell_ratio: None,
+            shell_layers: d_shell_layers(),
         }
     }
 }
@@ -851,6 +872,24 @@ impl Case {
                     return Err(CaseError::range(field, v, format!("{lo} to {hi}")));
                 }
             }
+        }
+
+        if let Some(v) = self.mesh.shell_ratio {
+            let (lo, hi) = SHELL_RATIO_RANGE;
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                return Err(CaseError::range("mesh.shell_ratio", v, format!("{lo} to {hi}")));
+            }
+            if self.mesh.tail_form != TailForm::Helix {
+                return Err(CaseError::range(
+                    "mesh.shell_ratio",
+                    v,
+                    "unset with mesh.tail_form = \"straight\" (the shell is for the helical tube)",
+                ));
+            }
+        }
+        let (lo, hi) = SHELL_LAYERS_RANGE;
+        if !(lo..=hi).contains(&self.mesh.shell_layers) {
+            return Err(CaseError::range("mesh.shell_layers", self.mesh.shell_layers, format!("{lo} to {hi}")));
         }
 
         // Body, wall and far sizes do not depend on the tail form.

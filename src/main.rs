@@ -600,13 +600,21 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
         "body_area": r.body_area.0, "body_area_exact": r.body_area.1, "body_area_error": eb,
         "tail_edges_around": r.tail_edges_around, "straight_boundary_edges": r.straight_boundary_edges,
         "straightened_edges": r.straightened_edges, "closed_tets_split": r.closed_split, "seconds": r.seconds,
+        "shell": r.shell.map(|s| serde_json::json!({
+            "ratio": s.ratio, "triangles": s.triangles, "tets": s.tets, "max_rho_kappa": s.rho_kappa,
+        })),
     })
 }
 
 /// The sizes a mesh was made with, for the records: presets alone do not say it once explicit
 /// sizes override them.
 fn sizes_json(z: &meshing::swimmer::MeshSizes) -> serde_json::Value {
-    serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root, "far_aspect": z.far_aspect})
+    let mut v = serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root, "far_aspect": z.far_aspect});
+    if let Some(shell) = z.shell {
+        v["shell_ratio"] = shell.ratio.into();
+        v["shell_layers"] = shell.layers.into();
+    }
+    v
 }
 
 fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
@@ -638,6 +646,12 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
         if *n > 0 {
             s += &format!(" {}-{}: {n}", 10 * k, 10 * k + 10);
         }
+    }
+    if let Some(shell) = r.shell {
+        s += &format!(
+            "\ntail shell (experimental): radius ratio {:.2}, {} offset-tube triangles swept into {} tetrahedra, largest rho kappa {:.2}",
+            shell.ratio, shell.triangles, shell.tets, shell.rho_kappa
+        );
     }
     s
 }

@@ -59,6 +59,7 @@ pub fn domain(case: &Case) -> SwimmerDomain {
         rim_radius: case.mesh.rim_fillet,
         helix,
         filament_radius: t.filament_radius,
+        root_taper: None,
         tail: match (travelling, case.mesh.tail_form) {
             (true, _) => TailShape::Sheared,
             (false, TailForm::Helix) => TailShape::Helical,

@@ -140,8 +140,31 @@ fn explicit_mesh_sizes_replace_the_presets_and_are_range_checked() {
         ("wall_size = 2.0", "mesh.wall_size", "<= the far-field size 1"),
         ("body_size = 0.5\nfar_size = 0.4", "mesh.body_size", "<= the far-field size 0.4"),
     ] {
-        let e = error_of(&with(section));
-        assert!(matches!(e, CaseError::Range { .. }), "{e}");
-        assert_one_line_naming(&e, &[field, range]);
+        assert_range_error(&with(section), field, range);
+    }
+}
+
+/// `text` is rejected as out of range, in one line naming `field` and `range`.
+fn assert_range_error(text: &str, field: &str, range: &str) {
+    let e = error_of(text);
+    assert!(matches!(e, CaseError::Range { .. }), "{e}");
+    assert_one_line_naming(&e, &[field, range]);
+}
+
+#[test]
+fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
+    let with = |section: &str| format!("{MINIMAL_CASE}\n[mesh]\n{section}\n");
+    let helical = meshing::geometry::TailShape::Helical;
+    let none = Case::from_toml_str(&with(""), "min").unwrap().mesh.sizes(helical);
+    assert_eq!(none.shell, None, "no shell unless asked for");
+    let c = Case::from_toml_str(&with("shell_ratio = 2.5\nshell_layers = 4"), "min").unwrap();
+    assert_eq!(c.mesh.sizes(helical).shell, Some(meshing::shell::Shell { ratio: 2.5, layers: 4 }));
+    for (section, field, range) in [
+        ("shell_ratio = 1.2", "mesh.shell_ratio", "2 to 3.5"),
+        ("shell_ratio = 5", "mesh.shell_ratio", "2 to 3.5"),
+        ("shell_ratio = 3\nshell_layers = 0", "mesh.shell_layers", "1 to 6"),
+        ("shell_ratio = 3\ntail_form = \"straight\"", "mesh.shell_ratio", "helical tube"),
+    ] {
+        assert_range_error(&with(section), field, range);
     }
 }

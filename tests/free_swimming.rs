@@ -72,7 +72,16 @@ fn vorticity_of_a_rigid_rotation_is_twice_the_rate() {
     let c = load("channel1-center", "B3");
     let (m, _) = swimmer_mesh(
         &domain(&c),
-        &MeshSizes { tail: 0.12, body: 0.45, wall: 1.0, far: 1.0, grading: 0.8, root: 0.12, far_aspect: 3.0 },
+        &MeshSizes {
+            tail: 0.12,
+            body: 0.45,
+            wall: 1.0,
+            far: 1.0,
+            grading: 0.8,
+            root: 0.12,
+            far_aspect: 3.0,
+            shell: None,
+        },
     )
     .unwrap();
     let w = 0.7;

@@ -112,6 +112,44 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }
 
+/// The experimental tail shell (`meshing::shell`, `mesh.shell_ratio`) on B3 and D6 at the
+/// standard preset: valid and watertight, fewer elements than the isotropic mesh (B3 121k ->
+/// 98k, D6 204k -> 147k), every vertex of the filament exactly on the tube, volume and areas
+/// within the targets (B3 tail -0.30 %, D6 -0.09 %), and no pressure left without an
+/// unknown velocity (at the root's rim a prism of three boundary rays has every node on the
+/// boundary: B3's coarse solve stopped at a residual of 3e-6 before they were split). Its
+/// dihedral angles miss 8..165 degrees (docs/meshing.md, "The tail shell") and are only printed.
+#[test]
+fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
+    for (set, robot) in [("channel1-center", "B3"), ("channel1-experiment", "D6")] {
+        let mut c = load(set, robot);
+        c.mesh.preset = MeshPreset::Standard;
+        let (_, isotropic) = mesh(&c);
+        c.mesh.shell_ratio = Some(3.0);
+        let (m, r) = mesh(&c);
+        let label = format!("{robot} with a shell");
+        let misses = check(&label, &m, &r);
+        let shell = r.shell.expect("a shell was asked for");
+        assert!(shell.tets > 0 && shell.rho_kappa <= meshing::shell::MAX_RHO_KAPPA + 1e-9);
+        assert!(
+            r.quality.tets < isotropic.quality.tets,
+            "{label}: {} tets, isotropic {}",
+            r.quality.tets,
+            isotropic.quality.tets
+        );
+        assert!(misses.iter().all(|m| m.contains("dihedral")), "{label}: {misses:?}");
+        // The filament's vertices lie on the tube of radius 0.05 about the centre line.
+        let d = domain(&c);
+        let mut worst: f64 = 0.0;
+        for f in m.faces.iter().filter(|f| f.marker == markers::TAIL) {
+            for &n in &m.face_global_nodes(f)[..3] {
+                worst = worst.max(d.tail_distance(m.points[n as usize]).abs());
+            }
+        }
+        assert!(worst < 1e-9, "{label}: a filament vertex {worst:.2e} off the tube");
+    }
+}
+
 /// A1's sheared tail root had two tetrahedra with all ten nodes on the body and tail: the pressure
 /// of their common vertex had no unknown velocity, and the travelling-wave solve (whose wall
 /// velocity is not divergence-free there) stopped at residual 2.6e-6.

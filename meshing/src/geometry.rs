@@ -54,8 +54,66 @@ pub struct SwimmerDomain {
     pub helix: Helix,
     /// Filament radius.
     pub filament_radius: f64,
+    /// A helical tube whose radius shrinks towards the root (`None`: the constant filament
+    /// radius). Only the mesher's offset tube uses it ([`crate::shell`]).
+    pub root_taper: Option<RootTaper>,
     /// Tail form.
     pub tail: TailShape,
+}
+
+/// The radius of a helical tube that shrinks towards its root,
+///
+/// ```text
+/// rho(s) = r - (r - rho_0) exp(-(s / w)^2),
+/// ```
+///
+/// `r` the domain's `filament_radius`, `rho_0` the radius at the root and `w` the width of the
+/// taper: the mesher's offset tube around the tail must stay inside the centre line's curvature
+/// radius, which is smallest on the root ramp (0.11 for the D tails). A **collar**, a cone at 45
+/// degrees of height `f`, joins the tube to the rear face: in the meridian half-plane `(x, rho)`
+/// about the x axis its surface is the segment from the tube at `(-f, rho_0)` to the rear face at
+/// `(0, rho_0 + f)`. A right-angled crease between the tube and the face is chamfered by the
+/// carving by about the local size, and the shell, whose rays start from the offset tube, then
+/// misses the filament's last 0.02-0.05 before the body (B3: tail area -0.6 %); the collar's two
+/// creases are obtuse and carved almost exactly. (A tangent fillet was tried: where it meets the
+/// face its surface contains the rays, and the prisms swept there are flat.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootTaper {
+    /// Radius at the root, `rho_0`.
+    pub root_radius: f64,
+    /// Width `w` over which the radius grows to the filament radius.
+    pub width: f64,
+    /// Radius `f` of the collar (0: the tube meets the rear face at a crease).
+    pub collar: f64,
+}
+
+impl RootTaper {
+    /// Signed distance to the collar's cone where its nearest point lies on the cone's segment
+    /// (`None` elsewhere, or without a collar): `(rho - rho_0 - f - x) / sqrt 2`, negative in the
+    /// collar's solid.
+    pub fn collar_distance(&self, p: [f64; 3]) -> Option<f64> {
+        let f = self.collar;
+        if f <= 0.0 {
+            return None;
+        }
+        let rho = p[1].hypot(p[2]);
+        let d = (rho - self.root_radius - f - p[0]) / std::f64::consts::SQRT_2;
+        // The foot of the perpendicular, (x + d / sqrt 2, rho - d / sqrt 2), on the segment.
+        let foot = p[0] + d / std::f64::consts::SQRT_2;
+        (-f..=0.0).contains(&foot).then_some(d)
+    }
+
+    /// The point of the collar's cone nearest `p` (in `p`'s meridian plane).
+    pub fn project_on_collar(&self, p: [f64; 3]) -> [f64; 3] {
+        let rho = p[1].hypot(p[2]);
+        let d = (rho - self.root_radius - self.collar - p[0]) / std::f64::consts::SQRT_2;
+        if rho == 0.0 {
+            return p;
+        }
+        let h = d / std::f64::consts::SQRT_2;
+        let scale = (rho - h) / rho;
+        [p[0] + h, p[1] * scale, p[2] * scale]
+    }
 }
 
 fn norm(v: [f64; 3]) -> f64 {
@@ -63,6 +121,16 @@ fn norm(v: [f64; 3]) -> f64 {
 }
 
 impl SwimmerDomain {
+    /// The helical tube's radius at the centre-line parameter `s` (the filament radius unless
+    /// [`SwimmerDomain::root_taper`] is set).
+    pub fn tail_radius_at(&self, s: f64) -> f64 {
+        let r = self.filament_radius;
+        match self.root_taper {
+            Some(t) => r - (r - t.root_radius) * (-(s / t.width).powi(2)).exp(),
+            None => r,
+        }
+    }
+
     /// Total body length.
     pub fn body_length(&self) -> f64 {
         self.cylinder_length + if self.hemisphere { self.body_radius } else { 0.0 }
@@ -184,17 +252,22 @@ impl SwimmerDomain {
                     return bound;
                 }
                 let (s, d) = self.closest_on_centre_line(p);
+                let r = self.tail_radius_at(s);
                 // Flat root face in the body's rear plane; beyond the tip the distance is to the
                 // tip centre (the hemispherical cap).
                 let root = self.helix.point(0.0);
                 let t = self.helix.derivative(0.0).normalize();
                 let v = [p[0] - root[0], p[1] - root[1], p[2] - root[2]];
                 let along_root = -(v[0] * t[0] + v[1] * t[1] + v[2] * t[2]);
-                if s <= 0.0 && along_root > 0.0 {
+                let tube = if s <= 0.0 && along_root > 0.0 {
                     let radial = (norm(v).powi(2) - along_root * along_root).max(0.0).sqrt();
                     (radial - r).max(0.0).hypot(along_root)
                 } else {
                     d - r
+                };
+                match self.root_taper.and_then(|t| t.collar_distance(p)) {
+                    Some(collar) => tube.min(collar),
+                    None => tube,
                 }
             }
         }
@@ -321,6 +394,7 @@ pub(crate) mod tests {
             rim_radius: 0.0,
             helix: Helix::new(b, lambda, 4.8, Envelope::Gaussian { width: 0.3 }, Handedness::Left, 0.0).unwrap(),
             filament_radius: 0.05,
+            root_taper: None,
             tail,
         }
     }

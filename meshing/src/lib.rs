@@ -20,6 +20,7 @@ pub use helix::{Envelope, Handedness, Helix, HelixError};
 pub mod mesh;
 pub mod p2;
 pub mod quadrature;
+pub mod shell;
 pub mod smoothing;
 pub mod structured;
 pub mod swimmer;

@@ -344,6 +344,18 @@ impl TetMesh {
         tets: Vec<[u32; 10]>,
         triangles: &[([u32; 3], Marker)],
     ) -> Result<Self, MeshError> {
+        let mesh = Self::from_quadratic_unchecked(points, tets, triangles)?;
+        mesh.check_jacobians()?;
+        Ok(mesh)
+    }
+
+    /// [`TetMesh::from_quadratic`] without the curved-Jacobian check, for meshers that repair
+    /// inverted curved elements themselves.
+    pub fn from_quadratic_unchecked(
+        points: Vec<[f64; 3]>,
+        tets: Vec<[u32; 10]>,
+        triangles: &[([u32; 3], Marker)],
+    ) -> Result<Self, MeshError> {
         // Vertices first, in order of first appearance; then the other nodes.
         let mut new_id = vec![u32::MAX; points.len()];
         let mut order = Vec::with_capacity(points.len());
@@ -389,12 +401,7 @@ impl TetMesh {
         }
         faces.sort_unstable_by_key(|f| (f.tet, f.local));
         let curved = curved_flags(&new_points, &tets);
-        let mesh = TetMesh { points: new_points, n_vertices, tets, faces, curved };
-        if mesh.quality().min_jacobian_ratio <= 0.0 {
-            let (tet, ratio) = mesh.worst_jacobian();
-            return Err(MeshError::InvertedCurved { tet, ratio });
-        }
-        Ok(mesh)
+        Ok(TetMesh { points: new_points, n_vertices, tets, faces, curved })
     }
 
     /// The ten node coordinates of tetrahedron `t`.

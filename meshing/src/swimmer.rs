@@ -24,6 +24,7 @@ use crate::carving::{carve, CarveStats, FeaturePlane};
 use crate::flips::{improve_topology, FlipStats};
 use crate::geometry::{SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
+use crate::shell::{Shell, ShellStats};
 use crate::smoothing::{improve, AngleMeasure, SmoothStats};
 
 /// Element sizes (longest edge) and grading of the swimmer mesh.
@@ -48,6 +49,11 @@ pub struct MeshSizes {
     /// presets do: at 3, B3's Q* moves by -0.15 % and channel 2's U* by +0.2 %, an error the
     /// far field's cubes do not have; docs/meshing.md).
     pub far_aspect: f64,
+    /// The layered anisotropic shell around the helical tube ([`crate::shell`]; `None`: the
+    /// isotropic mesh reaches the filament). With a shell, `tail` and `root` are the sizes the
+    /// isotropic mesh would have at the filament; the offset tube gets them scaled by its radius
+    /// over the filament's, which keeps the number of edges around.
+    pub shell: Option<Shell>,
 }
 
 /// Distance from the swimmer's ends, in channel radii, within which the background cells stay
@@ -75,7 +81,7 @@ pub const PRESET_RATIO: f64 = 1.5;
 
 /// The standard preset of the helical tube ([`MeshSizes::preset`] says why these sizes).
 const STANDARD: MeshSizes =
-    MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055, far_aspect: 1.0 };
+    MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055, far_aspect: 1.0, shell: None };
 
 impl MeshSizes {
     /// Sizes of a preset for the helical tube (and the sheared cylinder).
@@ -118,6 +124,7 @@ impl MeshSizes {
             grading: standard.grading,
             root: standard.root * scale,
             far_aspect: standard.far_aspect,
+            shell: standard.shell,
         }
     }
 
@@ -169,6 +176,8 @@ pub struct MeshReport {
     pub smoothing: SmoothStats,
     /// Flips and edge removals of the topological pass ([`crate::flips`]).
     pub flips: FlipStats,
+    /// The tail shell, if any.
+    pub shell: Option<ShellStats>,
     /// Wall time, seconds.
     pub seconds: f64,
 }
@@ -305,9 +314,15 @@ impl Surfaces<'_> {
             Surface::FrontFace => [d.cylinder_length, p[1], p[2]],
             Surface::Tail => match d.tail {
                 TailShape::Helical => {
-                    let (s, _) = d.closest_on_centre_line(p);
-                    let c = d.helix.point(s);
-                    radial(p, [c[0], c[1], c[2]], None, d.filament_radius)
+                    let (s, dist) = d.closest_on_centre_line(p);
+                    match d.root_taper.and_then(|t| t.collar_distance(p).map(|c| (t, c))) {
+                        // The shell's offset tube: its collar where that is nearer than the tube.
+                        Some((t, c)) if c.abs() < (dist - d.tail_radius_at(s)).abs() => t.project_on_collar(p),
+                        _ => {
+                            let c = d.helix.point(s);
+                            radial(p, [c[0], c[1], c[2]], None, d.tail_radius_at(s))
+                        }
+                    }
                 }
                 TailShape::Straight => radial(p, [0.0; 3], Some(0), d.filament_radius),
                 TailShape::Sheared => {
@@ -424,6 +439,61 @@ fn centred_planes(lo: f64, hi: f64, w: f64) -> Vec<f64> {
 pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, MeshReport), MeshError> {
     sizes.check()?;
     let t0 = Instant::now();
+    let (mesh, parts, shell) = match sizes.shell {
+        Some(shell) if d.tail == TailShape::Helical => {
+            // The carved mesh outside the offset tube, at the tail size scaled by the radii (the
+            // same number of edges around); the root keeps the filament's size, where the offset
+            // tube's collar meets the rear face.
+            let (offset, ratio, rho_kappa) = crate::shell::offset_domain(d, shell)?;
+            let outer_sizes = MeshSizes { tail: (sizes.tail * ratio).min(sizes.far), shell: None, ..*sizes };
+            let (outer, mut parts) = carved_mesh(&offset, &outer_sizes, t0)?;
+            let (mut mesh, stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
+            parts.straightened += straighten_inverted(&mut mesh);
+            parts.closed_split += stats.closed_split;
+            (mesh, parts, Some(ShellStats { rho_kappa, ratio, ..stats }))
+        }
+        _ => {
+            let (mesh, parts) = carved_mesh(d, sizes, t0)?;
+            (mesh, parts, None)
+        }
+    };
+    mesh.check_jacobians()?;
+    let quality = mesh.quality();
+    let edges_around = match shell {
+        Some(s) => s.edges_around,
+        None => 2.0 * std::f64::consts::PI * d.filament_radius / tail_edge_lengths(&mesh),
+    };
+    let report = MeshReport {
+        taylor_hood_dofs: 3 * quality.nodes + quality.vertices,
+        quality,
+        volume: (mesh.volume(), d.fluid_volume()),
+        tail_area: (mesh.area(markers::TAIL), d.tail_area()),
+        body_area: (mesh.area(markers::BODY), d.body_area()),
+        tail_edges_around: edges_around,
+        straight_boundary_edges: parts.straight_edges,
+        straightened_edges: parts.straightened,
+        closed_split: parts.closed_split,
+        carve: parts.carve,
+        smoothing: parts.smoothing,
+        flips: parts.flips,
+        shell,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    Ok((mesh, report))
+}
+
+/// What the carving pipeline counted (the report's parts before the shell).
+struct CarvedParts {
+    straight_edges: usize,
+    straightened: usize,
+    closed_split: usize,
+    carve: CarveStats,
+    smoothing: SmoothStats,
+    flips: FlipStats,
+}
+
+/// The background, carving, curving and quality pipeline of the module docs.
+fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(TetMesh, CarvedParts), MeshError> {
     let mid = d.mid_x();
     let (x_in, x_out) = (mid - 0.5 * d.channel_length, mid + 0.5 * d.channel_length);
     let cell = sizes.far / 3f64.sqrt();
@@ -443,19 +513,53 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     } else {
         ys.iter().map(|y| y + d.offset).collect()
     };
+    // The shell's offset tube (the only tapered tail): elements along the centre line short
+    // against its bends, or the prisms between normal rays that turn by more than about half a
+    // radian fold on the inside of the bend (the D tails' root ramp, curvature radius 0.11).
+    let bend_samples = 2000;
+    let bends: Option<Vec<f64>> = d.root_taper.map(|_| {
+        let l = d.helix.length();
+        (0..=bend_samples)
+            .map(|k| crate::tube::curvature_radius(&d.helix, l * k as f64 / bend_samples as f64))
+            .collect()
+    });
     let size = |p: [f64; 3]| {
         let g = sizes.grading;
         let dt = d.tail_distance(p).max(0.0);
+        // The root: the tail's centre there, or the shell's offset tube's rim on the rear face,
+        // which the shell's side faces start from. And the offset tube's tip cap, whose rays all
+        // meet at its centre: a cap of few large chords sweeps flat prisms (B4: 0.00 degrees).
+        let d_root = match d.root_taper {
+            Some(t) => p[0].hypot(p[1].hypot(p[2]) - t.root_radius - t.collar),
+            None => (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(),
+        };
+        let h_cap = match d.root_taper {
+            Some(_) => {
+                let (c, rho) = (d.helix.point(d.helix.length()), d.tail_radius_at(d.helix.length()));
+                let cap = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt() - rho;
+                crate::shell::CAP_SIZE * rho + g * cap.abs()
+            }
+            None => f64::INFINITY,
+        };
+        let h_tail = match &bends {
+            Some(rc) if dt < 1.0 => {
+                let (s, _) = d.closest_on_centre_line(p);
+                let k = (s / d.helix.length() * bend_samples as f64).round() as usize;
+                sizes.tail.min(crate::shell::BEND_FRACTION * rc[k.min(bend_samples)])
+            }
+            _ => sizes.tail,
+        };
         let db = d.body_distance(p).abs();
         let dw = (d.channel_radius - p[1].hypot(p[2] - d.offset)).abs();
         // The rear rim's fillet is the most curved part of the body: keep it fine.
         let d_rim = (p[0] - d.rim_radius).hypot(p[1].hypot(p[2]) - (d.body_radius - d.rim_radius)) - d.rim_radius;
         let d_rim = d_rim.abs();
-        (sizes.tail + g * dt)
+        (h_tail + g * dt)
             .min(sizes.body + g * db)
             .min(sizes.wall + g * dw)
             .min(0.4 * sizes.body + g * d_rim)
-            .min(sizes.root + g * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+            .min(sizes.root + g * d_root)
+            .min(h_cap)
             .min(sizes.far)
     };
     let background = graded_grid_stretched([&xs.planes, &ys, &zs], size, |x| xs.stretch(x), 40);
@@ -472,6 +576,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         .chain((d.tail != TailShape::Helical).then_some(tip))
         .map(|value| FeaturePlane { axis: 0, value })
         .collect();
+
     // The grid ends at the inlet and outlet, so the carving sees an infinite channel: the ends
     // stay grid planes and the wall's rims are cut exactly.
     let phi = |p: [f64; 3]| {
@@ -618,26 +723,15 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         }
     }
     mesh.check_jacobians()?;
-
-    let quality = mesh.quality();
-    let straight_edges = straight.into_inner().len();
-    let tail_edges = tail_edge_lengths(&mesh);
-    let report = MeshReport {
-        taylor_hood_dofs: 3 * quality.nodes + quality.vertices,
-        quality,
-        volume: (mesh.volume(), d.fluid_volume()),
-        tail_area: (mesh.area(markers::TAIL), d.tail_area()),
-        body_area: (mesh.area(markers::BODY), d.body_area()),
-        tail_edges_around: 2.0 * std::f64::consts::PI * d.filament_radius / tail_edges,
-        straight_boundary_edges: straight_edges,
-        straightened_edges: straightened,
+    let parts = CarvedParts {
+        straight_edges: straight.into_inner().len(),
+        straightened,
         closed_split,
         carve: carve_stats,
         smoothing,
         flips,
-        seconds: t0.elapsed().as_secs_f64(),
     };
-    Ok((mesh, report))
+    Ok((mesh, parts))
 }
 
 /// Curved Jacobian ratio below which an element counts as (nearly) inverted.
