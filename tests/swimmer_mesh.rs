@@ -119,15 +119,20 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// unknown velocity (at the root's rim a prism of three boundary rays has every node on the
 /// boundary: B3's coarse solve stopped at a residual of 3e-6 before they were split). Its
 /// dihedral angles miss 8..165 degrees (docs/meshing.md, "The tail shell") and are only printed.
+/// B4 off the axis at the tail phase 270 degrees: a closed element split at its curved centre
+/// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
 #[test]
 fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
-    for (set, robot) in [("channel1-center", "B3"), ("channel1-experiment", "D6")] {
+    for (set, robot, phase) in
+        [("channel1-center", "B3", 0.0), ("channel1-experiment", "D6", 0.0), ("channel1-offcenter", "B4", 270.0)]
+    {
         let mut c = load(set, robot);
         c.mesh.preset = MeshPreset::Standard;
+        c.tail.phase_deg = phase;
         let (_, isotropic) = mesh(&c);
         c.mesh.shell_ratio = Some(3.0);
         let (m, r) = mesh(&c);
-        let label = format!("{robot} with a shell");
+        let label = format!("{robot} ({set}, phase {phase}) with a shell");
         let misses = check(&label, &m, &r);
         let shell = r.shell.expect("a shell was asked for");
         assert!(shell.tets > 0 && shell.rho_kappa <= meshing::shell::MAX_RHO_KAPPA + 1e-9);

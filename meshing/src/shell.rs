@@ -351,7 +351,7 @@ pub fn add_shell(
 }
 
 /// Split each tetrahedron of `tets` whose six edges all lie on the boundary `triangles` into four
-/// at its (curved) centroid, as [`crate::closed_elements`] does for the carved mesh: at the root's
+/// at its centroid, as [`crate::closed_elements`] does for the carved mesh: at the root's
 /// rim a prism of three rim rays has all its nodes on the boundary, and a pressure there would
 /// have no unknown velocity (the linear system is singular; B3 coarse with a shell: one such
 /// vertex, the solve stopped at a residual of 3e-6). Returns the number split.
@@ -370,11 +370,10 @@ fn split_closed(tets: &mut Vec<[u32; 10]>, points: &mut Vec<[f64; 3]>, triangles
         .collect();
     for &i in &closed {
         let t = tets[i];
-        // The P2 map at the barycentre: -1/8 of each vertex and 1/4 of each edge node.
-        let c: [f64; 3] = std::array::from_fn(|k| {
-            -0.125 * (0..4).map(|v| points[t[v] as usize][k]).sum::<f64>()
-                + 0.25 * (4..10).map(|e| points[t[e] as usize][k]).sum::<f64>()
-        });
+        // The vertices' centroid: every sub-tetrahedron keeps a positive straight volume. (The
+        // curved element's own centre, the P2 map at the barycentre, can lie outside the straight
+        // one: B4 off the axis at the phase 270 degrees got a flat sub-tetrahedron.)
+        let c: [f64; 3] = std::array::from_fn(|k| 0.25 * (0..4).map(|v| points[t[v] as usize][k]).sum::<f64>());
         points.push(c);
         let centre = (points.len() - 1) as u32;
         let to_centre: [u32; 4] = std::array::from_fn(|v| {
