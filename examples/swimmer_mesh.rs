@@ -65,4 +65,15 @@ fn census(m: &meshing::TetMesh, d: &SwimmerDomain) {
         c[k] += 1;
     }
     println!("census: tail<0.3 {}, body<0.3 {}, near {}, far {}", c[0], c[1], c[2], c[3]);
+    // Where the elements near the tail are: by the centroid's distance from the tail surface.
+    let edges = [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0, 2.0, f64::INFINITY];
+    let mut bins = vec![0usize; edges.len() - 1];
+    for t in 0..m.tets.len() {
+        let x = m.tet_points(t);
+        let p = [0, 1, 2].map(|i| (x[0][i] + x[1][i] + x[2][i] + x[3][i]) / 4.0);
+        let dt = d.tail_distance(p).max(0.0);
+        let k = edges.windows(2).position(|w| dt < w[1]).unwrap_or(edges.len() - 2);
+        bins[k] += 1;
+    }
+    println!("tetrahedra by the centroid's distance from the tail, bin edges {edges:?}: {bins:?}");
 }

@@ -74,8 +74,9 @@ pub struct SwimmerDomain {
 /// about the x axis its surface is the segment from the tube at `(-f, rho_0)` to the rear face at
 /// `(0, rho_0 + f)`. A right-angled crease between the tube and the face is chamfered by the
 /// carving by about the local size, and the shell, whose rays start from the offset tube, then
-/// misses the filament's last 0.02-0.05 before the body (B3: tail area -0.6 %); the collar's two
-/// creases are obtuse and carved almost exactly. (A tangent fillet was tried: where it meets the
+/// misses the filament's last 0.02-0.05 before the body (B3: tail area -0.6 %, measured on a
+/// development version without the collar); the collar's two creases are obtuse and carved more
+/// closely. (A tangent fillet was tried in development: where it meets the
 /// face its surface contains the rays, and the prisms swept there are flat.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootTaper {
@@ -229,27 +230,34 @@ impl SwimmerDomain {
 
     /// Signed distance to the tail (negative inside).
     pub fn tail_distance(&self, p: [f64; 3]) -> f64 {
+        self.tail_distance_and_parameter(p).0
+    }
+
+    /// [`SwimmerDomain::tail_distance`], with the centre-line parameter of the closest point
+    /// where the helical tube's distance needed it (`None` for the other forms and far from the
+    /// tube, where a lower bound is returned): the mesher's size field reuses it.
+    pub fn tail_distance_and_parameter(&self, p: [f64; 3]) -> (f64, Option<f64>) {
         let r = self.filament_radius;
         let l = self.helix.length();
         match self.tail {
             TailShape::Straight => {
                 let qx = p[1].hypot(p[2]) - r;
                 let qy = p[0].max(-l - p[0]);
-                qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
+                (qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0), None)
             }
             TailShape::Sheared => {
                 let x = p[0].clamp(-l, 0.0);
                 let c = self.helix.point(-x);
                 let qx = (p[1] - c[1]).hypot(p[2] - c[2]) - r;
                 let qy = p[0].max(-l - p[0]);
-                qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0)
+                (qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0), None)
             }
             TailShape::Helical => {
                 // Far from the tail's enclosing cylinder a lower bound is enough (the sign and the
                 // size grading are all that is asked of it there) and saves the curve search.
                 let bound = (p[1].hypot(p[2]) - self.helix.amplitude() - r).max(p[0] - 0.1).max(-l - r - 0.1 - p[0]);
                 if bound > 0.3 {
-                    return bound;
+                    return (bound, None);
                 }
                 let (s, d) = self.closest_on_centre_line(p);
                 let r = self.tail_radius_at(s);
@@ -265,10 +273,11 @@ impl SwimmerDomain {
                 } else {
                     d - r
                 };
-                match self.root_taper.and_then(|t| t.collar_distance(p)) {
+                let dist = match self.root_taper.and_then(|t| t.collar_distance(p)) {
                     Some(collar) => tube.min(collar),
                     None => tube,
-                }
+                };
+                (dist, Some(s))
             }
         }
     }

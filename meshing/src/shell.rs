@@ -2,20 +2,20 @@
 //! offset tube, so that the elements next to the filament are small around it and long along it.
 //!
 //! An isotropic mesh spends most of its elements on the filament's surface layer (D6 at the
-//! standard preset: 93k of its 204k tetrahedra lie within 0.1 of the tail), although along the
+//! standard preset: 93.5k of its 204k tetrahedra lie within 0.1 of the tail), although along the
 //! filament the flow varies on the scale of the helix, not of the radius. The shell keeps the
 //! number of edges *around* the filament and stretches the elements *along* it by the ratio of
 //! the radii.
 //!
 //! Status: **experimental**, opt-in with `mesh.shell_ratio`. It meshes every thesis robot
-//! validly, with 20-30 % fewer elements and results nearer the mesh-converged ones, but its
+//! validly, with up to 32 % fewer elements (2 % for B6, whose turns limit the ratio) and results nearer the mesh-converged ones, but its
 //! swept elements miss the 8-165 degree targets and slow the solver's refinement
 //! (docs/meshing.md, "The tail shell", has the measurements and the causes).
 //!
 //! Construction:
 //!
 //! 1. The swimmer mesher meshes the fluid outside the **offset tube** of radius `rho(s)` around
-//!    the same centre line ([`offset_domain`]: `rho = R r` away from the root, tapered towards
+//!    the same centre line ([`offset_tube`]: `rho = R r` away from the root, tapered towards
 //!    the root so that `rho kappa <= 0.6` everywhere, `kappa` the centre line's curvature, and
 //!    joined to the rear face by a conical collar, [`RootTaper`]). Its surface triangles are
 //!    isotropic at the offset tube's size; those with a vertex on the rear face beyond the
@@ -51,13 +51,15 @@ pub const MAX_RHO_KAPPA: f64 = 0.6;
 
 /// Height of the offset tube's collar at the root (the join to the rear face, [`RootTaper`])
 /// times the root's curvature. The collar's rays reach `rho_0 + f`, up to `0.85 / kappa(0)`,
-/// beyond the `MAX_RHO_KAPPA` of the rest: measured, the prisms there are skewed (B3: 0.8
-/// degrees); keeping the reach within 0.6 left the D tails' root no room (D6: a flat element).
+/// beyond the `MAX_RHO_KAPPA` of the rest, and the prisms there are skewed (B3's worst, 0.77
+/// degrees, `HELISIM_MESH_DEBUG=1 helisim mesh`); a development version that kept the reach
+/// within 0.6 left the D tails' root no room (D6 failed with a flat element).
 pub const COLLAR_RHO_KAPPA: f64 = 0.25;
 
 /// Largest collar height over the offset tube's root radius: the carving marks the faces across
 /// the collar's crease with the rear face as body, and a taller collar has more of them (A1,
-/// whose straight root allows a collar of 0.11: body area +0.55 %).
+/// whose straight root allows a collar of 0.11: body area +0.55 % in development, +0.47 % with the
+/// cap).
 pub const COLLAR_OVER_ROOT: f64 = 0.4;
 
 /// Longest edge at the offset tube's tip cap over the cap's radius.
@@ -75,21 +77,50 @@ pub struct Shell {
     pub layers: usize,
 }
 
-/// The centre line's curvature at `s` (finite differences of the tangent).
-fn curvature(d: &SwimmerDomain, s: f64) -> f64 {
-    1.0 / crate::tube::curvature_radius(&d.helix, s)
+/// Samples of the centre line's curvature radius along it: [`CURVATURE_SAMPLES`] intervals of
+/// the parameter, ends included.
+pub fn curvature_radii(h: &crate::helix::Helix) -> Vec<f64> {
+    let l = h.length();
+    (0..=CURVATURE_SAMPLES).map(|k| crate::tube::curvature_radius(h, l * k as f64 / CURVATURE_SAMPLES as f64)).collect()
 }
+
+/// Intervals of [`curvature_radii`].
+pub const CURVATURE_SAMPLES: usize = 2000;
 
 /// Smallest radius ratio the shell is made with; below, the centre line bends too much for it.
 pub const MIN_RATIO: f64 = 1.5;
 
-/// The domain whose tail is the offset tube of `shell` around `d`'s helical tail, the radius
-/// ratio used, and the largest `rho kappa` it reaches. The taper's width is the root ramp's (the
+/// The offset tube the shell is swept from: a domain whose tail it is, with the ratio it was made
+/// with and the largest `rho kappa` it reaches.
+#[derive(Debug, Clone)]
+pub struct OffsetTube {
+    /// `d` with the offset tube as its helical tail.
+    pub domain: SwimmerDomain,
+    /// The radius ratio used (the asked one, or lower where the tail's turns need it).
+    pub ratio: f64,
+    /// Largest `rho kappa` along the centre line.
+    pub rho_kappa: f64,
+}
+
+impl OffsetTube {
+    /// The tube's rim on the rear face, where the collar meets it.
+    fn rim(&self) -> f64 {
+        self.domain.tail_radius_at(0.0) + self.domain.root_taper.map_or(0.0, |t| t.collar)
+    }
+}
+
+/// Whether `p` lies on the body's rear plane `x = 0` (carved vertices there are exactly on it, up
+/// to the projections' round-off).
+fn on_rear_plane(p: [f64; 3]) -> bool {
+    p[0].abs() < 1e-7
+}
+
+/// The offset tube of `shell` around `d`'s helical tail. The taper's width is the root ramp's (the
 /// centre line bends most there); its root radius is the largest that keeps
 /// `rho(0) kappa(0) <= MAX_RHO_KAPPA`. Where the tail's turns bend more than the ratio allows
 /// (A6, B4, B6, C6 at 3: up to `rho kappa = 0.82`, on the ramp's way into the helix), the ratio is
 /// lowered until they do not; below [`MIN_RATIO`] the shell is refused.
-pub fn offset_domain(d: &SwimmerDomain, shell: Shell) -> Result<(SwimmerDomain, f64, f64), MeshError> {
+pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshError> {
     if d.tail != TailShape::Helical {
         return Err(MeshError::Parameter("the tail shell needs the helical tube".into()));
     }
@@ -103,8 +134,8 @@ pub fn offset_domain(d: &SwimmerDomain, shell: Shell) -> Result<(SwimmerDomain, 
         _ => 0.3,
     };
     let l = d.helix.length();
-    let n = 2000;
-    let kappa: Vec<f64> = (0..=n).map(|k| curvature(d, l * k as f64 / n as f64)).collect();
+    let n = CURVATURE_SAMPLES;
+    let kappa: Vec<f64> = curvature_radii(&d.helix).iter().map(|r| 1.0 / r).collect();
     let mut ratio = shell.ratio;
     loop {
         let outer = ratio * d.filament_radius;
@@ -121,7 +152,7 @@ pub fn offset_domain(d: &SwimmerDomain, shell: Shell) -> Result<(SwimmerDomain, 
             .map(|(k, &kap)| offset.tail_radius_at(l * k as f64 / n as f64) * kap)
             .fold(0.0, f64::max);
         if worst <= MAX_RHO_KAPPA + 1e-9 {
-            return Ok((offset, ratio, worst));
+            return Ok(OffsetTube { domain: offset, ratio, rho_kappa: worst });
         }
         // rho scales with the ratio away from the root: one step lands close, a few more settle.
         ratio *= 0.995 * MAX_RHO_KAPPA / worst;
@@ -146,7 +177,7 @@ impl Ray {
     /// The ray through `p`. On the rear plane it stays in the plane, from the root's centre (the
     /// root's tangent is the x axis), so that the shell's side faces there are flat body faces.
     fn through(d: &SwimmerDomain, p: [f64; 3]) -> Ray {
-        let on_plane = p[0].abs() < 1e-7;
+        let on_plane = on_rear_plane(p);
         let s = if on_plane { 0.0 } else { d.closest_on_centre_line(p).0 };
         let c = d.helix.point(s);
         let c = [c[0], c[1], c[2]];
@@ -184,17 +215,17 @@ pub struct ShellStats {
 }
 
 /// Fill the space between the filament of `d` and the offset tube of `outer` (a mesh of
-/// [`offset_domain`]'s fluid, its offset tube marked [`markers::TAIL`]) with `layers` layers of
-/// prisms; the result is the mesh of `d`'s fluid.
+/// [`OffsetTube::domain`]'s fluid, its offset tube marked [`markers::TAIL`]) with `layers` layers
+/// of prisms; the result is the mesh of `d`'s fluid.
 pub fn add_shell(
     outer: &TetMesh,
-    offset: &SwimmerDomain,
+    offset: &OffsetTube,
     d: &SwimmerDomain,
     layers: usize,
 ) -> Result<(TetMesh, ShellStats), MeshError> {
     let r = d.filament_radius;
     // The offset tube's rim on the rear face: where the collar meets it.
-    let rim = offset.tail_radius_at(0.0) + offset.root_taper.map_or(0.0, |t| t.collar);
+    let rim = offset.rim();
     let j_top = layers;
     // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02).
     // A tail face with a vertex on the rear plane beyond the offset tube's rim cuts across the
@@ -204,7 +235,7 @@ pub fn add_shell(
     let beyond_rim = |v: u32| {
         let p = outer.points[v as usize];
         let c = d.helix.point(0.0);
-        p[0].abs() < 1e-7 && (p[1] - c[1]).hypot(p[2] - c[2]) > rim * (1.0 + 1e-6)
+        on_rear_plane(p) && (p[1] - c[1]).hypot(p[2] - c[2]) > rim * (1.0 + 1e-6)
     };
     let swept = |f: &crate::mesh::BoundaryFace| {
         f.marker == markers::TAIL && !outer.face_global_nodes(f)[..3].iter().any(|&v| beyond_rim(v))
@@ -324,6 +355,26 @@ pub fn add_shell(
             let (v, j) = decode(n);
             (j, outer.points[v as usize])
         });
+        let triangles: Vec<[[f64; 3]; 3]> =
+            faces.iter().map(|f| [f[0], f[1], f[2]].map(|n| outer.points[n as usize])).collect();
+        let ray_directions: Vec<[[f64; 3]; 3]> =
+            faces.iter().map(|f| [f[0], f[1], f[2]].map(|n| rays[index[&n]].n)).collect();
+        print_surface(&triangles, &ray_directions);
+        // The swept patch's rim: where it stops short of the rear face.
+        let mut uses: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+        for f in &faces {
+            for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[0], f[2])] {
+                *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        let rim_x: Vec<f64> = uses
+            .iter()
+            .filter(|e| *e.1 == 1)
+            .flat_map(|(&(a, b), _)| [a, b])
+            .map(|v| outer.points[v as usize][0])
+            .collect();
+        let lowest = rim_x.iter().copied().fold(0.0, f64::min);
+        eprintln!("shell: rim of the swept patch at x = {lowest:.4}..0 ({} edge ends)", rim_x.len());
     }
     let closed_split = split_closed(&mut tets, &mut points, &triangles);
     let shell_tets = tets.len();
@@ -343,8 +394,8 @@ pub fn add_shell(
         closed_split,
         triangles: faces.len(),
         tets: shell_tets,
-        rho_kappa: 0.0,
-        ratio: 0.0,
+        rho_kappa: offset.rho_kappa,
+        ratio: offset.ratio,
         edges_around: 2.0 * std::f64::consts::PI / rel,
     };
     Ok((mesh, stats))
@@ -354,7 +405,8 @@ pub fn add_shell(
 /// at its centroid, as [`crate::closed_elements`] does for the carved mesh: at the root's
 /// rim a prism of three rim rays has all its nodes on the boundary, and a pressure there would
 /// have no unknown velocity (the linear system is singular; B3 coarse with a shell: one such
-/// vertex, the solve stopped at a residual of 3e-6). Returns the number split.
+/// vertex, and before this split existed the solve stopped at a residual of 3e-6). Returns the
+/// number split.
 fn split_closed(tets: &mut Vec<[u32; 10]>, points: &mut Vec<[f64; 3]>, triangles: &[([u32; 3], Marker)]) -> usize {
     let mut edges: BTreeSet<(u32, u32)> = BTreeSet::new();
     for (t, _) in triangles {
@@ -422,6 +474,29 @@ fn print_worst(tets: &[[u32; 10]], points: &[[f64; 3]], origin: impl Fn(u32) -> 
     }
 }
 
+/// Debug output (`HELISIM_MESH_DEBUG`): the swept triangles of the offset tube by their smallest
+/// angle, and by how transverse the rays are to them, `min |n . ray|` over their vertices (a prism
+/// over a triangle whose plane contains the rays is flat).
+fn print_surface(triangles: &[[[f64; 3]; 3]], rays: &[[[f64; 3]; 3]]) {
+    let sub = |a: [f64; 3], b: [f64; 3]| [0, 1, 2].map(|k| a[k] - b[k]);
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let angle = |a, b, c| {
+        let (u, v) = (sub(b, a), sub(c, a));
+        (dot(u, v) / (dot(u, u) * dot(v, v)).sqrt()).clamp(-1.0, 1.0).acos().to_degrees()
+    };
+    let (mut by_angle, mut by_ray) = ([0usize; 4], [0usize; 5]);
+    for (&[a, b, c], directions) in triangles.iter().zip(rays) {
+        let smallest = angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b));
+        by_angle[[5.0, 10.0, 20.0].iter().filter(|&&bound| smallest >= bound).count()] += 1;
+        let (u, v) = (sub(b, a), sub(c, a));
+        let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        let transverse = directions.iter().map(|&r| (dot(n, r) / dot(n, n).sqrt()).abs()).fold(1.0, f64::min);
+        by_ray[[0.2, 0.4, 0.6, 0.8].iter().filter(|&&bound| transverse >= bound).count()] += 1;
+    }
+    eprintln!("shell: offset-tube triangles by smallest angle (<5, 5-10, 10-20, >=20 degrees) {by_angle:?}");
+    eprintln!("shell: ... by min |n . ray| (<0.2, 0.2-0.4, 0.4-0.6, 0.6-0.8, >=0.8) {by_ray:?}");
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -432,7 +507,7 @@ mod tests {
         // B3 and D3: the root radius follows the root ramp's curvature radius (0.225 and 0.11).
         for (b, lambda, root) in [(0.2, 1.6, 0.6 * 0.225), (0.4, 1.6, 0.6 * 0.1125)] {
             let d = domain(b, lambda, TailShape::Helical);
-            let (o, ratio, rho_kappa) = offset_domain(&d, Shell { ratio: 3.0, layers: 3 }).unwrap();
+            let OffsetTube { domain: o, ratio, rho_kappa } = offset_tube(&d, Shell { ratio: 3.0, layers: 3 }).unwrap();
             assert_eq!(ratio, 3.0);
             assert!(rho_kappa <= MAX_RHO_KAPPA + 1e-9, "rho kappa {rho_kappa}");
             let t = o.root_taper.unwrap();
@@ -442,13 +517,13 @@ mod tests {
         // D6's turns (curvature radius 0.44) take a ratio of 3; B6's (0.2 x 0.8 waves) need a
         // smaller one, which is what they get.
         let d6 = domain(0.4, 0.8, TailShape::Helical);
-        assert_eq!(offset_domain(&d6, Shell { ratio: 3.0, layers: 3 }).unwrap().1, 3.0);
-        let (_, ratio, rho_kappa) =
-            offset_domain(&domain(0.2, 0.8, TailShape::Helical), Shell { ratio: 3.0, layers: 3 }).unwrap();
+        assert_eq!(offset_tube(&d6, Shell { ratio: 3.0, layers: 3 }).unwrap().ratio, 3.0);
+        let OffsetTube { ratio, rho_kappa, .. } =
+            offset_tube(&domain(0.2, 0.8, TailShape::Helical), Shell { ratio: 3.0, layers: 3 }).unwrap();
         assert!((MIN_RATIO..3.0).contains(&ratio) && rho_kappa <= MAX_RHO_KAPPA + 1e-9, "{ratio} {rho_kappa}");
         assert!(rho_kappa > 0.95 * MAX_RHO_KAPPA, "lowered no further than needed: {rho_kappa}");
         // Only the helical tube has a shell.
-        assert!(offset_domain(&domain(0.2, 1.6, TailShape::Straight), Shell { ratio: 3.0, layers: 3 }).is_err());
+        assert!(offset_tube(&domain(0.2, 1.6, TailShape::Straight), Shell { ratio: 3.0, layers: 3 }).is_err());
     }
 
     #[test]

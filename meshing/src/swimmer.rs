@@ -444,13 +444,13 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             // The carved mesh outside the offset tube, at the tail size scaled by the radii (the
             // same number of edges around); the root keeps the filament's size, where the offset
             // tube's collar meets the rear face.
-            let (offset, ratio, rho_kappa) = crate::shell::offset_domain(d, shell)?;
-            let outer_sizes = MeshSizes { tail: (sizes.tail * ratio).min(sizes.far), shell: None, ..*sizes };
-            let (outer, mut parts) = carved_mesh(&offset, &outer_sizes, t0)?;
+            let offset = crate::shell::offset_tube(d, shell)?;
+            let outer_sizes = MeshSizes { tail: (sizes.tail * offset.ratio).min(sizes.far), shell: None, ..*sizes };
+            let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
             let (mut mesh, stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
             parts.straightened += straighten_inverted(&mut mesh);
             parts.closed_split += stats.closed_split;
-            (mesh, parts, Some(ShellStats { rho_kappa, ratio, ..stats }))
+            (mesh, parts, Some(stats))
         }
         _ => {
             let (mesh, parts) = carved_mesh(d, sizes, t0)?;
@@ -516,36 +516,35 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     // The shell's offset tube (the only tapered tail): elements along the centre line short
     // against its bends, or the prisms between normal rays that turn by more than about half a
     // radian fold on the inside of the bend (the D tails' root ramp, curvature radius 0.11).
-    let bend_samples = 2000;
-    let bends: Option<Vec<f64>> = d.root_taper.map(|_| {
-        let l = d.helix.length();
-        (0..=bend_samples)
-            .map(|k| crate::tube::curvature_radius(&d.helix, l * k as f64 / bend_samples as f64))
-            .collect()
-    });
+    let bends: Option<Vec<f64>> = d.root_taper.map(|_| crate::shell::curvature_radii(&d.helix));
+    let cap = (d.helix.point(d.helix.length()), d.tail_radius_at(d.helix.length()));
     let size = |p: [f64; 3]| {
         let g = sizes.grading;
-        let dt = d.tail_distance(p).max(0.0);
+        let (dt, s_tail) = d.tail_distance_and_parameter(p);
+        let dt = dt.max(0.0);
         // The root: the tail's centre there, or the shell's offset tube's rim on the rear face,
         // which the shell's side faces start from. And the offset tube's tip cap, whose rays all
-        // meet at its centre: a cap of few large chords sweeps flat prisms (B4: 0.00 degrees).
+        // meet at its centre: a cap of few large chords sweeps flat prisms (B4: 0.00 degrees
+        // before this size, in development).
         let d_root = match d.root_taper {
             Some(t) => p[0].hypot(p[1].hypot(p[2]) - t.root_radius - t.collar),
             None => (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(),
         };
         let h_cap = match d.root_taper {
             Some(_) => {
-                let (c, rho) = (d.helix.point(d.helix.length()), d.tail_radius_at(d.helix.length()));
-                let cap = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt() - rho;
-                crate::shell::CAP_SIZE * rho + g * cap.abs()
+                let (c, rho) = cap;
+                let to_cap = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt() - rho;
+                crate::shell::CAP_SIZE * rho + g * to_cap.abs()
             }
             None => f64::INFINITY,
         };
         let h_tail = match &bends {
-            Some(rc) if dt < 1.0 => {
-                let (s, _) = d.closest_on_centre_line(p);
-                let k = (s / d.helix.length() * bend_samples as f64).round() as usize;
-                sizes.tail.min(crate::shell::BEND_FRACTION * rc[k.min(bend_samples)])
+            Some(radii) if dt < 1.0 => {
+                // The distance's own closest point where it searched for one.
+                let s = s_tail.unwrap_or_else(|| d.closest_on_centre_line(p).0);
+                let n = radii.len() - 1;
+                let k = (s / d.helix.length() * n as f64).round() as usize;
+                sizes.tail.min(crate::shell::BEND_FRACTION * radii[k.min(n)])
             }
             _ => sizes.tail,
         };
@@ -722,7 +721,6 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
             );
         }
     }
-    mesh.check_jacobians()?;
     let parts = CarvedParts {
         straight_edges: straight.into_inner().len(),
         straightened,
