@@ -579,7 +579,7 @@ fn d_rim_fillet() -> f64 {
     0.08
 }
 fn d_shell_layers() -> usize {
-    3
+    2
 }
 fn d_preset() -> MeshPreset {
     MeshPreset::Standard

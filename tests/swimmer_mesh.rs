@@ -142,6 +142,12 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
             r.quality.tets,
             isotropic.quality.tets
         );
+        // The angle targets hold on B3 since the prisms' diagonals are chosen and the offset
+        // tube's triangles flipped for the sweep (2026-12-17: 8.5-161.1 degrees; 0.77-178.5
+        // before); the root keeps most other robots outside them (docs/meshing.md).
+        if robot == "B3" {
+            assert!(misses.is_empty(), "{label}: {misses:?}");
+        }
         assert!(misses.iter().all(|m| m.contains("dihedral")), "{label}: {misses:?}");
         // The filament's vertices lie on the tube of radius 0.05 about the centre line.
         let d = domain(&c);

@@ -19,6 +19,7 @@ pub mod helix;
 pub use helix::{Envelope, Handedness, Helix, HelixError};
 pub mod mesh;
 pub mod p2;
+pub mod prism;
 pub mod quadrature;
 pub mod shell;
 pub mod smoothing;

@@ -8,8 +8,9 @@
 //! the radii.
 //!
 //! Status: **experimental**, opt-in with `mesh.shell_ratio`. It meshes every thesis robot
-//! validly, with up to 32 % fewer elements (2 % for B6, whose turns limit the ratio) and results nearer the mesh-converged ones, but its
-//! swept elements miss the 8-165 degree targets and slow the solver's refinement
+//! validly, with fewer elements (2 layers: 75.8k-144k at the standard preset, against 105k-204k)
+//! and every area within the targets, but the elements at the tail's root still miss the 8-165
+//! degree targets on most robots, and the solver's refinement needs more steps on it
 //! (docs/meshing.md, "The tail shell", has the measurements and the causes).
 //!
 //! Construction:
@@ -18,9 +19,12 @@
 //!    the same centre line ([`offset_tube`]: `rho = R r` away from the root, tapered towards
 //!    the root so that `rho kappa <= 0.6` everywhere, `kappa` the centre line's curvature, and
 //!    joined to the rear face by a conical collar, [`RootTaper`]). Its surface triangles are
-//!    isotropic at the offset tube's size; those with a vertex on the rear face beyond the
-//!    collar's rim are not swept and stay body faces.
-//! 2. Every vertex `X` of that surface is mapped along its normal ray to the filament: with
+//!    isotropic at the offset tube's size.
+//! 2. **Surface flips** (`flip_offset_surface`): the rays shrink the offset tube `R` times
+//!    around the filament, so a triangle flat across it becomes a sliver on the filament; boundary
+//!    2-2 flips of the offset mesh re-join such triangles (the offset tube is an interface, not
+//!    a surface to resolve).
+//! 3. Every vertex `X` of that surface is mapped along its normal ray to the filament: with
 //!    `c(s*)` the closest centre-line point, `n = (X - c) / |X - c|` and `d = |X - c|`, layer `j`
 //!    of `J` lies at
 //!
@@ -30,20 +34,24 @@
 //!
 //!    geometric layers from the filament (`t = 0`, exactly on the tube of radius `r`) to `X`
 //!    (`t = J`). On the body's rear plane the ray is taken in that plane (`s* = 0`), so the
-//!    shell's side faces there are flat body faces.
-//! 3. Each surface triangle sweeps `J` prisms, split into three tetrahedra each by the
-//!    minimum-index rule ([`split_prism`]), so neighbouring prisms agree. Every mid-edge node is
+//!    shell's side faces there are flat body faces, and the carving's chamfer of the collar's
+//!    crease is swept too where its prisms can be good (`is_swept`).
+//! 4. Each surface triangle sweeps `J` prisms, split into three tetrahedra each with the side
+//!    diagonals chosen for the worst element (`split_prisms`, [`crate::prism`]; the
+//!    minimum-index rule is the start), so neighbouring prisms agree. Every mid-edge node is
 //!    the image under `G` of its edge's parametric midpoint: a radial edge's at `t = j + 1/2`,
 //!    an edge between two rays at the offset mesh's own mid-node of their surface edge. So the
 //!    P2 elements follow the smooth map, the filament's nodes lie exactly on it and the outer
 //!    layer matches the offset mesh node for node.
+//! 5. The swimmer mesher then runs its smoothing and flips once more over the whole mesh
+//!    (`swimmer::polish_shell`).
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use crate::geometry::{RootTaper, SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, TetMesh};
 use crate::p2::{TET_EDGES, TET_FACES};
-use crate::structured::split_prism;
+use crate::prism::PrismSplits;
 
 /// Largest `rho kappa` of the offset tube: the normal rays of a curve cross at `1 / kappa`, and
 /// the layers on the inside of a bend are compressed by `1 - rho kappa`.
@@ -205,6 +213,10 @@ pub struct ShellStats {
     pub tets: usize,
     /// Shell tetrahedra with every edge on the boundary, split at their centroid.
     pub closed_split: usize,
+    /// Prisms split otherwise than by the minimum-index rule.
+    pub resplit: usize,
+    /// Boundary 2-2 flips of the offset tube's triangles before the sweep.
+    pub surface_flips: usize,
     /// Largest `rho kappa` of the offset tube.
     pub rho_kappa: f64,
     /// The radius ratio used (the asked one, or lower where the tail's turns need it).
@@ -227,19 +239,14 @@ pub fn add_shell(
     // The offset tube's rim on the rear face: where the collar meets it.
     let rim = offset.rim();
     let j_top = layers;
+    let (flipped, surface_flips) = flip_offset_surface(outer, d, rim)?;
+    let outer = &flipped;
     // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02).
     // A tail face with a vertex on the rear plane beyond the offset tube's rim cuts across the
     // crease there: it stays a boundary face (body), the crease chamfered as the isotropic mesh
     // chamfers the filament's. Swept, two of its rays on the plane could lie on one radial line
     // and make a flat prism.
-    let beyond_rim = |v: u32| {
-        let p = outer.points[v as usize];
-        let c = d.helix.point(0.0);
-        on_rear_plane(p) && (p[1] - c[1]).hypot(p[2] - c[2]) > rim * (1.0 + 1e-6)
-    };
-    let swept = |f: &crate::mesh::BoundaryFace| {
-        f.marker == markers::TAIL && !outer.face_global_nodes(f)[..3].iter().any(|&v| beyond_rim(v))
-    };
+    let swept = |f: &crate::mesh::BoundaryFace| is_swept(outer, f, d, rim);
     let faces: Vec<[u32; 6]> = outer.faces.iter().filter(|f| swept(f)).map(|f| outer.face_global_nodes(f)).collect();
     if faces.is_empty() {
         return Err(MeshError::Parameter("the offset mesh has no tail surface".into()));
@@ -271,14 +278,15 @@ pub fn add_shell(
             (surface[k / layers], k % layers)
         }
     };
-    let mut lin: Vec<[u32; 4]> = Vec::with_capacity(3 * layers * faces.len());
-    for f in &faces {
-        for j in 0..j_top {
-            let prism =
-                [node(f[0], j), node(f[1], j), node(f[2], j), node(f[0], j + 1), node(f[1], j + 1), node(f[2], j + 1)];
-            lin.extend(split_prism(prism));
-        }
-    }
+    let prisms: Vec<[u32; 6]> = faces
+        .iter()
+        .flat_map(|f| {
+            (0..j_top).map(move |j| {
+                [node(f[0], j), node(f[1], j), node(f[2], j), node(f[0], j + 1), node(f[1], j + 1), node(f[2], j + 1)]
+            })
+        })
+        .collect();
+    let (lin, resplit) = split_prisms(&prisms, &points);
     let mut mids: HashMap<(u32, u32), u32> = HashMap::new();
     let mut tets: Vec<[u32; 10]> = Vec::with_capacity(lin.len());
     for t in &lin {
@@ -392,6 +400,8 @@ pub fn add_shell(
         / surface_mid.len() as f64;
     let stats = ShellStats {
         closed_split,
+        resplit,
+        surface_flips,
         triangles: faces.len(),
         tets: shell_tets,
         rho_kappa: offset.rho_kappa,
@@ -399,6 +409,356 @@ pub fn add_shell(
         edges_around: 2.0 * std::f64::consts::PI / rel,
     };
     Ok((mesh, stats))
+}
+
+/// Whether the boundary face `f` of the offset mesh is swept: a tail face, unless it has a vertex
+/// on the rear plane beyond the offset tube's `rim` and would sweep a poor prism. The carving does
+/// not put vertices on the crease where the collar meets the rear face (the plane's grid vertices
+/// lie on the body surface, so no cut points fall there) and chamfers it with faces from the
+/// collar to the plane beyond the rim. Swept, their rays on the plane stay in it and the shell
+/// reaches the rear face exactly; left as body faces, the chamfer is a body surface in the fluid
+/// (the A robots' body area +0.47 %, before). A chamfer face is swept if its [`sweep_score`] is at
+/// least [`CHAMFER_SCORE`]: two plane vertices on one radial line, or a face in a meridian plane,
+/// would have nearly collinear feet on the filament.
+fn is_swept(outer: &TetMesh, f: &crate::mesh::BoundaryFace, d: &SwimmerDomain, rim: f64) -> bool {
+    if f.marker != markers::TAIL {
+        return false;
+    }
+    let c = d.helix.point(0.0);
+    let g = outer.face_global_nodes(f);
+    let corners = [g[0], g[1], g[2]].map(|v| outer.points[v as usize]);
+    let beyond_rim = |p: [f64; 3]| on_rear_plane(p) && (p[1] - c[1]).hypot(p[2] - c[2]) > rim * (1.0 + 1e-6);
+    if !corners.iter().any(|&p| beyond_rim(p)) {
+        return true;
+    }
+    // Two plane vertices on nearly one radial line would have nearly one foot.
+    let around: Vec<f64> =
+        corners.iter().filter(|&&p| on_rear_plane(p)).map(|p| (p[2] - c[2]).atan2(p[1] - c[1])).collect();
+    for i in 0..around.len() {
+        for j in 0..i {
+            let gap = (around[i] - around[j]).rem_euclid(std::f64::consts::TAU);
+            if gap.min(std::f64::consts::TAU - gap) < CHAMFER_SPREAD.to_radians() {
+                return false;
+            }
+        }
+    }
+    let rays = corners.map(|p| Ray::through(d, p));
+    let feet = [0, 1, 2].map(|k| rays[k].at(d.filament_radius, 0.0, 1));
+    sweep_score(corners, feet, rays.map(|ray| ray.n)) >= CHAMFER_SCORE
+}
+
+/// Smallest angle around the root between two rear-plane vertices of a swept chamfer face.
+const CHAMFER_SPREAD: f64 = 15.0;
+
+/// Smallest [`sweep_score`] (degrees) of a chamfer face at the rear face that is swept.
+const CHAMFER_SCORE: f64 = 4.0;
+
+/// A swept triangle's fitness for the sweep, in degrees: the smaller of its image's smallest angle
+/// on the filament (where the rays carry it, shrunk around the filament by the radius ratio) and
+/// the smallest angle between its plane and its vertices' rays (a prism over a triangle whose
+/// plane contains the rays is flat).
+fn sweep_score(corners: [[f64; 3]; 3], feet: [[f64; 3]; 3], rays: [[f64; 3]; 3]) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [0, 1, 2].map(|k| a[k] - b[k]);
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let angle = |a, b, c| {
+        let (u, v) = (sub(b, a), sub(c, a));
+        (dot(u, v) / (dot(u, u) * dot(v, v)).sqrt()).clamp(-1.0, 1.0).acos().to_degrees()
+    };
+    let [a, b, c] = feet;
+    let smallest = angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b));
+    let (u, v) = (sub(corners[1], corners[0]), sub(corners[2], corners[0]));
+    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let transverse = rays.iter().map(|&r| (dot(n, r) / dot(n, n).sqrt()).abs()).fold(1.0, f64::min);
+    smallest.min(transverse.min(1.0).asin().to_degrees())
+}
+
+/// Swept triangles scoring at least this ([`sweep_score`], degrees) are left as they are.
+const SWEEP_TARGET: f64 = 20.0;
+
+/// Improve the offset tube's triangulation for the sweep by boundary 2-2 flips in the offset
+/// mesh: two swept triangles `abc`, `abd` whose elements `abce`, `abde` are the only two around
+/// the edge `ab` become `acd`, `bcd`, the elements `acde`, `bcde`. The offset tube is an interface
+/// inside the fluid, not a surface to be resolved, so its triangles may leave it; what matters is
+/// the prisms they sweep. The carving triangulates it isotropically at `R h_tail`, and the rays
+/// shrink it `R` times around the filament, so a triangle that is flat across the filament
+/// (an edge along it, the opposite vertex near that edge) becomes a sliver there (C1: filament
+/// triangles of 178.5 degrees, elements of 1.2). A flip is made when it raises the worse
+/// [`sweep_score`] of the pair by a degree or more and both new elements are positively oriented
+/// with a quality ([`crate::flips::quality`]) at least the smaller of the old ones' and 1 (8 and
+/// 165 degrees); the new edge `cd` is straight. Passes until none is made (at most 8). Returns the
+/// mesh (renumbered) and the number of flips.
+fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain, rim: f64) -> Result<(TetMesh, usize), MeshError> {
+    let mut points = outer.points.clone();
+    let mut tets = outer.tets.clone();
+    let r = d.filament_radius;
+    // The swept faces by their sorted vertices, with their markers; the other boundary faces.
+    let mut swept: BTreeSet<[u32; 3]> = BTreeSet::new();
+    let mut others: Vec<([u32; 3], Marker)> = Vec::new();
+    for f in &outer.faces {
+        let g = outer.face_global_nodes(f);
+        let mut key = [g[0], g[1], g[2]];
+        if is_swept(outer, f, d, rim) {
+            key.sort_unstable();
+            swept.insert(key);
+        } else {
+            others.push((key, f.marker));
+        }
+    }
+    // Rays of the swept vertices (they do not move), and their feet on the filament.
+    let mut ray_of: HashMap<u32, Ray> = HashMap::new();
+    for key in &swept {
+        for &v in key {
+            ray_of.entry(v).or_insert_with(|| Ray::through(d, points[v as usize]));
+        }
+    }
+    let score = |t: [u32; 3], points: &[[f64; 3]]| {
+        let rays = t.map(|v| &ray_of[&v]);
+        sweep_score(t.map(|v| points[v as usize]), rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
+    };
+    let mut star: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
+    for (i, t) in tets.iter().enumerate() {
+        for &v in &t[..4] {
+            star[v as usize].push(i as u32);
+        }
+    }
+    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in &tets {
+        for (e, &(a, b)) in TET_EDGES.iter().enumerate() {
+            mid.insert((t[a].min(t[b]), t[a].max(t[b])), t[4 + e]);
+        }
+    }
+    let sorted = |mut k: [u32; 3]| {
+        k.sort_unstable();
+        k
+    };
+    let tets_with = |star: &[Vec<u32>], vs: &[u32]| -> Vec<u32> {
+        star[vs[0] as usize]
+            .iter()
+            .copied()
+            .filter(|&t| vs[1..].iter().all(|v| star[*v as usize].contains(&t)))
+            .collect()
+    };
+    let straight = |q: [u32; 4], points: &[[f64; 3]]| q.map(|v| points[v as usize]);
+    let mut flips = 0;
+    for _ in 0..8 {
+        let mut made = 0;
+        // The swept edges, each with its two triangles, worst pair first.
+        let mut by_edge: BTreeMap<(u32, u32), Vec<u32>> = BTreeMap::new();
+        for key in &swept {
+            for (a, b) in [(key[0], key[1]), (key[1], key[2]), (key[0], key[2])] {
+                by_edge.entry((a, b)).or_default().push(key[0] ^ key[1] ^ key[2] ^ a ^ b);
+            }
+        }
+        let mut queue: Vec<(f64, (u32, u32))> = by_edge
+            .iter()
+            .filter(|(_, opp)| opp.len() == 2)
+            .map(|(&(a, b), opp)| {
+                let worst = score([a, b, opp[0]], &points).min(score([a, b, opp[1]], &points));
+                (worst, (a, b))
+            })
+            .filter(|x| x.0 < SWEEP_TARGET)
+            .collect();
+        queue.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        for (_, (a, b)) in queue {
+            let opp = &by_edge[&(a, b)];
+            let (c, dd) = (opp[0], opp[1]);
+            // Earlier flips in this pass may have changed the pair.
+            if !swept.contains(&sorted([a, b, c])) || !swept.contains(&sorted([a, b, dd])) {
+                continue;
+            }
+            let around = tets_with(&star, &[a, b]);
+            if around.len() != 2 || mid.contains_key(&(c.min(dd), c.max(dd))) {
+                continue;
+            }
+            let (t1, t2) = (around[0] as usize, around[1] as usize);
+            let e1: Vec<u32> = tets[t1][..4].iter().copied().filter(|v| ![a, b, c, dd].contains(v)).collect();
+            let e2: Vec<u32> = tets[t2][..4].iter().copied().filter(|v| ![a, b, c, dd].contains(v)).collect();
+            if e1.len() != 1 || e1 != e2 {
+                continue;
+            }
+            let e = e1[0];
+            let before = score([a, b, c], &points).min(score([a, b, dd], &points));
+            let after = score([a, c, dd], &points).min(score([b, c, dd], &points));
+            if after < before + 1.0 {
+                continue;
+            }
+            let old_quality = [t1, t2]
+                .map(|t| {
+                    let q = tets[t];
+                    let x = straight([q[0], q[1], q[2], q[3]], &points);
+                    crate::flips::quality(x)
+                })
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            let orient = |mut q: [u32; 4]| {
+                if crate::mesh::tet_volume(straight(q, &points)) < 0.0 {
+                    q.swap(1, 2);
+                }
+                q
+            };
+            let (n1, n2) = (orient([a, c, dd, e]), orient([b, c, dd, e]));
+            // a and b on opposite sides of c d e: the two new elements fill the old two.
+            let side = |v: u32| crate::mesh::tet_volume(straight([c, dd, e, v], &points));
+            if side(a) * side(b) >= 0.0 {
+                continue;
+            }
+            let new_quality =
+                crate::flips::quality(straight(n1, &points)).min(crate::flips::quality(straight(n2, &points)));
+            if new_quality < old_quality.min(1.0) {
+                continue;
+            }
+            let cd = (c.min(dd), c.max(dd));
+            let (pc, pd) = (points[c as usize], points[dd as usize]);
+            points.push([0, 1, 2].map(|k| 0.5 * (pc[k] + pd[k])));
+            mid.insert(cd, (points.len() - 1) as u32);
+            star.push(Vec::new());
+            mid.remove(&(a.min(b), a.max(b)));
+            for (slot, q) in [(t1, n1), (t2, n2)] {
+                let mut full = [0u32; 10];
+                full[..4].copy_from_slice(&q);
+                for (k, &(u, v)) in TET_EDGES.iter().enumerate() {
+                    full[4 + k] = mid[&(q[u].min(q[v]), q[u].max(q[v]))];
+                }
+                tets[slot] = full;
+            }
+            star[a as usize].retain(|&t| t as usize != t2);
+            star[b as usize].retain(|&t| t as usize != t1);
+            let (ta, tb) = (tets[t1][..4].to_vec(), tets[t2][..4].to_vec());
+            for (slot, vs) in [(t1, ta), (t2, tb)] {
+                for v in vs {
+                    if !star[v as usize].contains(&(slot as u32)) {
+                        star[v as usize].push(slot as u32);
+                    }
+                }
+            }
+            swept.remove(&sorted([a, b, c]));
+            swept.remove(&sorted([a, b, dd]));
+            swept.insert(sorted([a, c, dd]));
+            swept.insert(sorted([b, c, dd]));
+            made += 1;
+        }
+        flips += made;
+        if made == 0 {
+            break;
+        }
+    }
+    let mut triangles = others;
+    triangles.extend(swept.iter().map(|&k| (k, markers::TAIL)));
+    Ok((TetMesh::from_quadratic_unchecked(points, tets, &triangles)?, flips))
+}
+
+/// Prisms scoring below this ([`crate::flips::quality`] of their worst tetrahedron: 2 is 16
+/// degrees, or 150) have their side diagonals reconsidered.
+const PRISM_TARGET: f64 = 2.0;
+
+/// Passes over the prisms below [`PRISM_TARGET`].
+const PRISM_PASSES: usize = 8;
+
+/// Split the shell's `prisms` (node ids, bottom layer then top, the top vertex above the bottom
+/// one) into tetrahedra, choosing each side quadrilateral's diagonal for the worst element of the
+/// prisms that share it ([`crate::prism`]: any acyclic choice is conforming). The minimum-index
+/// rule is the start; a prism below [`PRISM_TARGET`] tries every other acyclic choice of its three
+/// diagonals and keeps the one that most raises the worst score of the prisms sharing them (its
+/// own and up to three neighbours). The sheared and twisted prisms near the root and in the
+/// tighter turns are where the fixed rule makes flat elements that another split avoids
+/// (docs/meshing.md, "The tail shell").
+fn split_prisms(prisms: &[[u32; 6]], points: &[[f64; 3]]) -> (Vec<[u32; 4]>, usize) {
+    let splits = PrismSplits::new();
+    // Quadrilateral k of a prism is keyed by its bottom edge's sorted node ids; its state is
+    // whether the diagonal leaves the bottom node with the lower id.
+    let quad_key = |p: &[u32; 6], k: usize| {
+        let (a, b) = (p[k], p[(k + 1) % 3]);
+        (a.min(b), a.max(b))
+    };
+    let mut state: BTreeMap<(u32, u32), bool> = BTreeMap::new();
+    let mut sharing: BTreeMap<(u32, u32), Vec<usize>> = BTreeMap::new();
+    for (i, p) in prisms.iter().enumerate() {
+        for k in 0..3 {
+            let key = quad_key(p, k);
+            sharing.entry(key).or_default().push(i);
+            state.entry(key).or_insert_with(|| {
+                // The minimum-index rule: the diagonal leaves the quadrilateral's lowest node.
+                let (lo, hi) = if p[k] == key.0 { (k, (k + 1) % 3) } else { ((k + 1) % 3, k) };
+                let lowest = [p[lo], p[hi], p[lo + 3], p[hi + 3]].into_iter().min().expect("four nodes");
+                lowest == p[lo] || lowest == p[hi + 3]
+            });
+        }
+    }
+    let rising = |p: &[u32; 6], state: &BTreeMap<(u32, u32), bool>| -> [bool; 3] {
+        // Rising runs from the bottom of p[k]: the state's sense when p[k] is the lower id.
+        std::array::from_fn(|k| {
+            let key = quad_key(p, k);
+            state[&key] == (p[k] == key.0)
+        })
+    };
+    // The worst element's quality, -inf for a cyclic choice.
+    let score = |p: &[u32; 6], rising: [bool; 3]| -> f64 {
+        let Some(tets) = splits.tets(rising) else { return f64::NEG_INFINITY };
+        let at = |t: &[usize; 4]| t.map(|i| points[p[i] as usize]);
+        // The splits are oriented on a prism turning like the reference; a mirrored one flips all.
+        let mirrored = tets.iter().map(|t| crate::mesh::tet_volume(at(t))).sum::<f64>() < 0.0;
+        tets.iter()
+            .map(|t| {
+                let mut q = at(t);
+                if mirrored {
+                    q.swap(1, 2);
+                }
+                crate::flips::quality(q)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut scores: Vec<f64> = prisms.iter().map(|p| score(p, rising(p, &state))).collect();
+    let rule = state.clone();
+    for _ in 0..PRISM_PASSES {
+        let mut changed = false;
+        for i in 0..prisms.len() {
+            if scores[i] >= PRISM_TARGET {
+                continue;
+            }
+            let keys: [(u32, u32); 3] = std::array::from_fn(|k| quad_key(&prisms[i], k));
+            let mut affected: Vec<usize> = keys.iter().flat_map(|key| sharing[key].iter().copied()).collect();
+            affected.sort_unstable();
+            affected.dedup();
+            let current: [bool; 3] = keys.map(|key| state[&key]);
+            let mut best = (affected.iter().map(|&o| scores[o]).fold(f64::INFINITY, f64::min) + 1e-4, None);
+            for c in 0..8 {
+                let choice: [bool; 3] = std::array::from_fn(|k| c & (1 << k) != 0);
+                for (key, &v) in keys.iter().zip(&choice) {
+                    state.insert(*key, v);
+                }
+                let s: Vec<f64> = affected.iter().map(|&o| score(&prisms[o], rising(&prisms[o], &state))).collect();
+                let worst = s.iter().copied().fold(f64::INFINITY, f64::min);
+                if choice != current && worst > best.0 {
+                    best = (worst, Some((choice, s)));
+                }
+            }
+            let choice = match best.1 {
+                Some((choice, s)) => {
+                    for (&o, v) in affected.iter().zip(s) {
+                        scores[o] = v;
+                    }
+                    changed = true;
+                    choice
+                }
+                None => current,
+            };
+            for (key, &v) in keys.iter().zip(&choice) {
+                state.insert(*key, v);
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let resplit = prisms.iter().filter(|p| rising(p, &state) != rising(p, &rule)).count();
+    let tets = prisms
+        .iter()
+        .flat_map(|p| {
+            let tets = splits.tets(rising(p, &state)).expect("only acyclic choices are kept");
+            tets.iter().map(|t| t.map(|i| p[i])).collect::<Vec<_>>()
+        })
+        .collect();
+    (tets, resplit)
 }
 
 /// Split each tetrahedron of `tets` whose six edges all lie on the boundary `triangles` into four
@@ -501,6 +861,78 @@ fn print_surface(triangles: &[[[f64; 3]; 3]], rays: &[[[f64; 3]; 3]]) {
 mod tests {
     use super::*;
     use crate::geometry::tests::domain;
+    use crate::structured::split_prism;
+
+    /// A fan of six prisms around an axis, its top turned by `twist` degrees and shrunk: the
+    /// rule's fixed diagonals make flatter elements in some prisms than another choice would.
+    fn twisted_fan(twist: f64) -> (Vec<[f64; 3]>, Vec<[u32; 6]>) {
+        let n = 6;
+        let ring = |z: f64, turn: f64, scale: f64| {
+            let mut ps = vec![[0.0, 0.0, z]];
+            ps.extend((0..n).map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64 + turn.to_radians();
+                [scale * a.cos(), scale * a.sin(), z]
+            }));
+            ps
+        };
+        let mut points = ring(0.0, 0.0, 1.0);
+        points.extend(ring(0.4, twist, 0.7));
+        let top = (n + 1) as u32;
+        let prisms =
+            (0..n as u32).map(|k| [0, 1 + k, 1 + (k + 1) % 6, top, top + 1 + k, top + 1 + (k + 1) % 6]).collect();
+        (points, prisms)
+    }
+
+    #[test]
+    fn chosen_prism_splits_conform_and_beat_the_minimum_index_rule() {
+        let (points, prisms) = twisted_fan(35.0);
+        let worst = |tets: &[[u32; 4]]| {
+            tets.iter()
+                .map(|t| {
+                    let mut x = t.map(|i| points[i as usize]);
+                    if crate::mesh::tet_volume(x) < 0.0 {
+                        x.swap(1, 2);
+                    }
+                    crate::flips::quality(x)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let rule: Vec<[u32; 4]> = prisms.iter().flat_map(|&p| split_prism(p)).collect();
+        let (chosen, resplit) = split_prisms(&prisms, &points);
+        println!(
+            "twisted fan: worst quality {:.3} by the rule, {:.3} chosen ({resplit} of 6 prisms resplit)",
+            worst(&rule),
+            worst(&chosen)
+        );
+        assert_eq!(chosen.len(), 3 * prisms.len());
+        assert!(resplit > 0, "the twisted fan kept the rule's splits");
+        assert!(
+            worst(&chosen) > worst(&rule) + 0.05,
+            "worst quality {} against the rule's {}",
+            worst(&chosen),
+            worst(&rule)
+        );
+        // Conforming: every face is shared by two elements, or lies on the fan's boundary (the
+        // bottom, the top, or an outer side quadrilateral: no axis vertex).
+        let mut count: BTreeMap<[u32; 3], usize> = BTreeMap::new();
+        for t in &chosen {
+            for f in TET_FACES {
+                let mut key = [t[f[0]], t[f[1]], t[f[2]]];
+                key.sort_unstable();
+                *count.entry(key).or_default() += 1;
+            }
+        }
+        let top = 7;
+        for (key, c) in count {
+            let bottom = key.iter().all(|&v| v < top);
+            let lid = key.iter().all(|&v| v >= top);
+            let outer = !key.contains(&0) && !key.contains(&top);
+            assert!(c == 2 || (c == 1 && (bottom || lid || outer)), "face {key:?} in {c} elements");
+        }
+        // An untwisted fan keeps the rule's split (nothing below the target to improve).
+        let (points, prisms) = twisted_fan(0.0);
+        assert_eq!(split_prisms(&prisms, &points).1, 0);
+    }
 
     #[test]
     fn offset_tube_stays_within_the_bends_or_is_refused() {

@@ -435,6 +435,29 @@ fn centred_planes(lo: f64, hi: f64, w: f64) -> Vec<f64> {
     planes
 }
 
+/// The quality pass of the carved mesh, again, on the mesh with the shell: the shell's vertices
+/// off the filament (its middle layers, and the offset tube's, now interior) move and the
+/// straight elements re-join as in [`carved_mesh`]'s steps 4-5, with the bound measure (the
+/// shell's prisms are split for their angles, [`crate::shell`]; what is left is mostly where
+/// the rays of neighbouring triangles diverge or converge).
+fn polish_shell(mesh: &mut TetMesh, parts: &mut CarvedParts) {
+    let s = improve(mesh, 10.0, 4, AngleMeasure::TargetBounds);
+    parts.smoothing.moves += s.moves;
+    parts.smoothing.bad_after = s.bad_after;
+    for _ in 0..4 {
+        let f = improve_topology(mesh, 1.25, 4);
+        parts.flips.flips_23 += f.flips_23;
+        parts.flips.edge_removals += f.edge_removals;
+        parts.flips.bad_after = f.bad_after;
+        let s = improve(mesh, 10.0, 2, AngleMeasure::TargetBounds);
+        parts.smoothing.moves += s.moves;
+        parts.smoothing.bad_after = s.bad_after;
+        if f.flips_23 + f.edge_removals == 0 {
+            break;
+        }
+    }
+}
+
 /// Mesh the fluid domain of `d` with the given sizes.
 pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, MeshReport), MeshError> {
     sizes.check()?;
@@ -448,6 +471,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             let outer_sizes = MeshSizes { tail: (sizes.tail * offset.ratio).min(sizes.far), shell: None, ..*sizes };
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
             let (mut mesh, stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
+            polish_shell(&mut mesh, &mut parts);
             parts.straightened += straighten_inverted(&mut mesh);
             parts.closed_split += stats.closed_split;
             (mesh, parts, Some(stats))

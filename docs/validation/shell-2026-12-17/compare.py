@@ -1,0 +1,30 @@
+"""Compare the tail-shell sweep (results.jsonl here) with the isotropic standard records.
+
+    python3 docs/validation/shell-2026-12-17/compare.py
+"""
+import json, os, statistics
+
+here = os.path.dirname(os.path.abspath(__file__))
+root = os.path.dirname(here)
+shell = {}
+for line in open(os.path.join(here, 'results.jsonl')):
+    r = json.loads(line)
+    shell[(r['set'], r['case'])] = r
+rows=[]
+for s in ['channel1-center','channel2-center','channel1-offcenter']:
+    rec={}
+    for l in open(os.path.join(root, f'{s}-standard.jsonl')):
+        r=json.loads(l); rec[r['case']]=r
+    for (ss, case), r in sorted(shell.items()):
+        if ss != s:
+            continue
+        o = rec[case]
+        rows.append((s,r['case'],o['tets'],r['tets'],[r[k]/o[k]-1 for k in ['U_star','Omega_star','Q_star']]))
+print("| set | case | tetrahedra (isotropic -> shell) | U* | Omega* | Q* |")
+print("|---|---|---|---:|---:|---:|")
+for s,c,ot,nt,d in rows:
+    cc = c.replace('*', '\\*')
+    print(f"| {s} | {cc} | {ot} -> {nt} | {d[0]*100:+.2f} % | {d[1]*100:+.2f} % | {d[2]*100:+.2f} % |")
+for i,k in enumerate(['U*','Omega*','Q*']):
+    v=[x[4][i] for x in rows]; print(k, f"{min(v)*100:+.2f}..{max(v)*100:+.2f} %, mean {statistics.mean(v)*100:+.2f} %")
+print(len(rows),'cases; tets', min(x[3] for x in rows), max(x[3] for x in rows), 'iso', min(x[2] for x in rows), max(x[2] for x in rows), 'shell over 120k', sum(x[3]>120000 for x in rows), 'iso over 120k', sum(x[2]>120000 for x in rows))
