@@ -123,9 +123,12 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
 #[test]
 fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
-    for (set, robot, phase) in
-        [("channel1-center", "B3", 0.0), ("channel1-experiment", "D6", 0.0), ("channel1-offcenter", "B4", 270.0)]
-    {
+    for (set, robot, phase) in [
+        ("channel1-center", "B3", 0.0),
+        ("channel1-center", "D3", 0.0),
+        ("channel1-experiment", "D6", 0.0),
+        ("channel1-offcenter", "B4", 270.0),
+    ] {
         let mut c = load(set, robot);
         c.mesh.preset = MeshPreset::Standard;
         c.tail.phase_deg = phase;
@@ -144,8 +147,9 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
         );
         // The angle targets hold on B3 since the prisms' diagonals are chosen and the offset
         // tube's triangles flipped for the sweep (2026-12-17: 8.5-161.1 degrees; 0.77-178.5
-        // before); the root keeps most other robots outside them (docs/meshing.md).
-        if robot == "B3" {
+        // before), and on D3 since the root taper's sizes follow the shell's thickness (9.9-163.1;
+        // 4.7 before); the collar's crease keeps many other robots outside them (docs/meshing.md).
+        if robot == "B3" || robot == "D3" {
             assert!(misses.is_empty(), "{label}: {misses:?}");
         }
         assert!(misses.iter().all(|m| m.contains("dihedral")), "{label}: {misses:?}");

@@ -86,6 +86,8 @@ pub struct RootTaper {
     pub width: f64,
     /// Radius `f` of the collar (0: the tube meets the rear face at a crease).
     pub collar: f64,
+    /// Radius of the filament inside the tapered tube, which the shell between them is swept to.
+    pub inner_radius: f64,
 }
 
 impl RootTaper {

@@ -19,7 +19,8 @@
 //!    the same centre line ([`offset_tube`]: `rho = R r` away from the root, tapered towards
 //!    the root so that `rho kappa <= 0.6` everywhere, `kappa` the centre line's curvature, and
 //!    joined to the rear face by a conical collar, [`RootTaper`]). Its surface triangles are
-//!    isotropic at the offset tube's size.
+//!    isotropic at the offset tube's size, which the root taper scales down with the shell's
+//!    thickness.
 //! 2. **Surface flips** (`flip_offset_surface`): the rays shrink the offset tube `R` times
 //!    around the filament, so a triangle flat across it becomes a sliver on the filament; boundary
 //!    2-2 flips of the offset mesh re-join such triangles (the offset tube is an interface, not
@@ -151,7 +152,7 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
         let collar = (COLLAR_RHO_KAPPA / kappa[0]).min(COLLAR_OVER_ROOT * root_radius);
         let offset = SwimmerDomain {
             filament_radius: outer,
-            root_taper: Some(RootTaper { root_radius, width, collar }),
+            root_taper: Some(RootTaper { root_radius, width, collar, inner_radius: d.filament_radius }),
             ..d.clone()
         };
         let worst = kappa
@@ -960,7 +961,7 @@ mod tests {
 
     #[test]
     fn collar_projection_lands_on_the_cone_and_the_distance_has_the_fluid_sign() {
-        let t = RootTaper { root_radius: 0.12, width: 0.3, collar: 0.05 };
+        let t = RootTaper { root_radius: 0.12, width: 0.3, collar: 0.05, inner_radius: 0.05 };
         for p in [[-0.04, 0.19, 0.0], [-0.03, 0.0, 0.11], [-0.01, -0.1, 0.1]] {
             let q = t.project_on_collar(p);
             let d = t.collar_distance(q).expect("on the cone's segment");

@@ -568,7 +568,14 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
                 let s = s_tail.unwrap_or_else(|| d.closest_on_centre_line(p).0);
                 let n = radii.len() - 1;
                 let k = (s / d.helix.length() * n as f64).round() as usize;
-                sizes.tail.min(crate::shell::BEND_FRACTION * radii[k.min(n)])
+                // The shell's thickness relative to its thickness beyond the root taper: the
+                // prisms keep their proportions where the taper thins the shell (the D tails' is
+                // 0.017 thick at the root; at the root's 0.055 its prisms split into elements of
+                // 4.7-6.6 degrees, D2 and D3 9.1 and 9.9 with the scaling; docs/meshing.md).
+                let thinning = d
+                    .root_taper
+                    .map_or(1.0, |t| (d.tail_radius_at(s) - t.inner_radius) / (d.filament_radius - t.inner_radius));
+                (sizes.tail * thinning).min(crate::shell::BEND_FRACTION * radii[k.min(n)])
             }
             _ => sizes.tail,
         };

@@ -1,11 +1,11 @@
-"""Compare the tail-shell sweep (results.jsonl here) with the isotropic standard records.
+"""Compare a tail-shell sweep (FOLDER/results.jsonl) with the isotropic standard records.
 
-    python3 docs/validation/shell-2026-12-17/compare.py
+    python3 docs/validation/shell_compare.py docs/validation/shell-2026-12-17
 """
-import json, os, statistics
+import json, os, statistics, sys
 
-here = os.path.dirname(os.path.abspath(__file__))
-root = os.path.dirname(here)
+here = sys.argv[1]
+root = os.path.dirname(os.path.abspath(__file__))
 shell = {}
 for line in open(os.path.join(here, 'results.jsonl')):
     r = json.loads(line)
