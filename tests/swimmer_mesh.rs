@@ -146,7 +146,7 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
             isotropic.quality.tets
         );
         // The angle targets hold on B3 since the prisms' diagonals are chosen and the offset
-        // tube's triangles flipped for the sweep (2026-12-17: 8.5-161.1 degrees; 0.77-178.5
+        // tube's triangles flipped for the sweep (2026-12-17: 8.5-162.1 degrees; 0.77-178.5
         // before), and on D3 since the root taper's sizes follow the shell's thickness (9.9-163.1;
         // 4.7 before); the collar's crease keeps many other robots outside them (docs/meshing.md).
         if robot == "B3" || robot == "D3" {

@@ -242,11 +242,8 @@ pub fn add_shell(
     let j_top = layers;
     let (flipped, surface_flips) = flip_offset_surface(outer, d, rim)?;
     let outer = &flipped;
-    // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02).
-    // A tail face with a vertex on the rear plane beyond the offset tube's rim cuts across the
-    // crease there: it stays a boundary face (body), the crease chamfered as the isotropic mesh
-    // chamfers the filament's. Swept, two of its rays on the plane could lie on one radial line
-    // and make a flat prism.
+    // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02);
+    // the chamfer faces at the rear face that `is_swept` refuses stay boundary faces (body).
     let swept = |f: &crate::mesh::BoundaryFace| is_swept(outer, f, d, rim);
     let faces: Vec<[u32; 6]> = outer.faces.iter().filter(|f| swept(f)).map(|f| outer.face_global_nodes(f)).collect();
     if faces.is_empty() {
@@ -459,18 +456,32 @@ const CHAMFER_SCORE: f64 = 4.0;
 /// the smallest angle between its plane and its vertices' rays (a prism over a triangle whose
 /// plane contains the rays is flat).
 fn sweep_score(corners: [[f64; 3]; 3], feet: [[f64; 3]; 3], rays: [[f64; 3]; 3]) -> f64 {
-    let sub = |a: [f64; 3], b: [f64; 3]| [0, 1, 2].map(|k| a[k] - b[k]);
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let angle = |a, b, c| {
+    smallest_angle(feet).min(transverse(corners, rays).min(1.0).asin().to_degrees())
+}
+
+/// The smallest angle of a triangle, in degrees.
+fn smallest_angle([a, b, c]: [[f64; 3]; 3]) -> f64 {
+    let angle = |a: [f64; 3], b: [f64; 3], c: [f64; 3]| {
         let (u, v) = (sub(b, a), sub(c, a));
         (dot(u, v) / (dot(u, u) * dot(v, v)).sqrt()).clamp(-1.0, 1.0).acos().to_degrees()
     };
-    let [a, b, c] = feet;
-    let smallest = angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b));
+    angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b))
+}
+
+/// `min |n . ray|` over a triangle's vertices, `n` its unit normal: how transverse the rays are
+/// to it (0 when its plane contains one).
+fn transverse(corners: [[f64; 3]; 3], rays: [[f64; 3]; 3]) -> f64 {
     let (u, v) = (sub(corners[1], corners[0]), sub(corners[2], corners[0]));
     let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
-    let transverse = rays.iter().map(|&r| (dot(n, r) / dot(n, n).sqrt()).abs()).fold(1.0, f64::min);
-    smallest.min(transverse.min(1.0).asin().to_degrees())
+    rays.iter().map(|&r| (dot(n, r) / dot(n, n).sqrt()).abs()).fold(1.0, f64::min)
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|k| a[k] - b[k])
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Swept triangles scoring at least this ([`sweep_score`], degrees) are left as they are.
@@ -839,20 +850,12 @@ fn print_worst(tets: &[[u32; 10]], points: &[[f64; 3]], origin: impl Fn(u32) -> 
 /// angle, and by how transverse the rays are to them, `min |n . ray|` over their vertices (a prism
 /// over a triangle whose plane contains the rays is flat).
 fn print_surface(triangles: &[[[f64; 3]; 3]], rays: &[[[f64; 3]; 3]]) {
-    let sub = |a: [f64; 3], b: [f64; 3]| [0, 1, 2].map(|k| a[k] - b[k]);
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let angle = |a, b, c| {
-        let (u, v) = (sub(b, a), sub(c, a));
-        (dot(u, v) / (dot(u, u) * dot(v, v)).sqrt()).clamp(-1.0, 1.0).acos().to_degrees()
-    };
     let (mut by_angle, mut by_ray) = ([0usize; 4], [0usize; 5]);
-    for (&[a, b, c], directions) in triangles.iter().zip(rays) {
-        let smallest = angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b));
+    for (&corners, &directions) in triangles.iter().zip(rays) {
+        let smallest = smallest_angle(corners);
         by_angle[[5.0, 10.0, 20.0].iter().filter(|&&bound| smallest >= bound).count()] += 1;
-        let (u, v) = (sub(b, a), sub(c, a));
-        let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
-        let transverse = directions.iter().map(|&r| (dot(n, r) / dot(n, n).sqrt()).abs()).fold(1.0, f64::min);
-        by_ray[[0.2, 0.4, 0.6, 0.8].iter().filter(|&&bound| transverse >= bound).count()] += 1;
+        let t = transverse(corners, directions);
+        by_ray[[0.2, 0.4, 0.6, 0.8].iter().filter(|&&bound| t >= bound).count()] += 1;
     }
     eprintln!("shell: offset-tube triangles by smallest angle (<5, 5-10, 10-20, >=20 degrees) {by_angle:?}");
     eprintln!("shell: ... by min |n . ray| (<0.2, 0.2-0.4, 0.4-0.6, 0.6-0.8, >=0.8) {by_ray:?}");

@@ -435,6 +435,38 @@ fn centred_planes(lo: f64, hi: f64, w: f64) -> Vec<f64> {
     planes
 }
 
+/// Up to `rounds` rounds of topological moves (`improve_topology`), each followed by two smoothing
+/// passes with the bound measure, until a round after the first makes no move: what smoothing
+/// leaves are elements whose vertices are badly joined, not badly placed. The smoothing's moves
+/// are added to `smoothing`; `debug` (the start time) prints each round.
+fn rejoin_and_settle(
+    mesh: &mut TetMesh,
+    rounds: usize,
+    smoothing: &mut SmoothStats,
+    debug: Option<Instant>,
+) -> FlipStats {
+    let mut flips = FlipStats::default();
+    for round in 0..rounds {
+        let f = improve_topology(mesh, 1.25, 4);
+        if round == 0 {
+            flips.bad_before = f.bad_before;
+        }
+        flips.flips_23 += f.flips_23;
+        flips.edge_removals += f.edge_removals;
+        flips.bad_after = f.bad_after;
+        if round > 0 && f.flips_23 + f.edge_removals == 0 {
+            break;
+        }
+        if let Some(t0) = debug {
+            eprintln!("round {round}: {f:?} {:.2} s", t0.elapsed().as_secs_f64());
+        }
+        let again = improve(mesh, 10.0, 2, AngleMeasure::TargetBounds);
+        smoothing.moves += again.moves;
+        smoothing.bad_after = again.bad_after;
+    }
+    flips
+}
+
 /// The quality pass of the carved mesh, again, on the mesh with the shell: the shell's vertices
 /// off the filament (its middle layers, and the offset tube's, now interior) move and the
 /// straight elements re-join as in [`carved_mesh`]'s steps 4-5, with the bound measure (the
@@ -444,18 +476,10 @@ fn polish_shell(mesh: &mut TetMesh, parts: &mut CarvedParts) {
     let s = improve(mesh, 10.0, 4, AngleMeasure::TargetBounds);
     parts.smoothing.moves += s.moves;
     parts.smoothing.bad_after = s.bad_after;
-    for _ in 0..4 {
-        let f = improve_topology(mesh, 1.25, 4);
-        parts.flips.flips_23 += f.flips_23;
-        parts.flips.edge_removals += f.edge_removals;
-        parts.flips.bad_after = f.bad_after;
-        let s = improve(mesh, 10.0, 2, AngleMeasure::TargetBounds);
-        parts.smoothing.moves += s.moves;
-        parts.smoothing.bad_after = s.bad_after;
-        if f.flips_23 + f.edge_removals == 0 {
-            break;
-        }
-    }
+    let f = rejoin_and_settle(mesh, 4, &mut parts.smoothing, None);
+    parts.flips.flips_23 += f.flips_23;
+    parts.flips.edge_removals += f.edge_removals;
+    parts.flips.bad_after = f.bad_after;
 }
 
 /// Mesh the fluid domain of `d` with the given sizes.
@@ -703,25 +727,7 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     // with a large angle beyond the bound (the symmetric measure above gets more elements
     // curved validly: measured on B3's sheared tail, -0.42 % tail area error against -0.73 %
     // with the bound measure throughout, before the smoothing ran in parallel; docs/meshing.md).
-    let mut flips = FlipStats::default();
-    for round in 0..6 {
-        let f = improve_topology(&mut mesh, 1.25, 4);
-        if round == 0 {
-            flips.bad_before = f.bad_before;
-        }
-        flips.flips_23 += f.flips_23;
-        flips.edge_removals += f.edge_removals;
-        flips.bad_after = f.bad_after;
-        if round > 0 && f.flips_23 + f.edge_removals == 0 {
-            break;
-        }
-        if debug {
-            eprintln!("round {round}: {f:?} {:.2} s", t0.elapsed().as_secs_f64());
-        }
-        let again = improve(&mut mesh, 10.0, 2, AngleMeasure::TargetBounds);
-        smoothing.moves += again.moves;
-        smoothing.bad_after = again.bad_after;
-    }
+    let flips = rejoin_and_settle(&mut mesh, 6, &mut smoothing, debug.then_some(t0));
     if debug {
         eprintln!("flipped: {flips:?} {:.2} s", t0.elapsed().as_secs_f64());
     }
