@@ -20,6 +20,11 @@
 //!    face depends on that face only and neighbours agree: the result is conforming.
 //!    Tetrahedra with only `phi >= 0` vertices are dropped, those with only zeros are kept when
 //!    their centroid is inside.
+//!
+//! A surface meeting a feature plane at a crease (a rod standing on a face) is where this scheme
+//! has no vertices to give: the plane's vertices all have `phi >= 0` on both sides of the crease.
+//! [`PlaneSide`] carves the tetrahedra on the rod's side of the plane with the rod's function
+//! alone, which cuts the plane's edges on the crease.
 
 use std::collections::HashMap;
 
@@ -86,50 +91,103 @@ fn min_dihedral(p: [[f64; 3]; 4]) -> f64 {
     dihedral_angles(p).into_iter().fold(180.0, f64::min)
 }
 
+/// The side of a feature plane that is carved with its own function: where a surface meets the
+/// plane at a crease (the tail shell's offset tube on the body's rear face), the plane's vertices
+/// on both sides of the crease lie on the boundary or outside the domain (`phi >= 0`), so no cut
+/// point falls on the crease and the carving chamfers it, with faces across the fluid from the
+/// plane to the other surface. On the side of the plane away from the solid behind it, the domain
+/// is that of the other surface alone: its function `phi` is negative on the plane beyond the
+/// crease, so the plane's edges are cut on the crease and the carving resolves it. Vertices on
+/// the plane carry both values; a tetrahedron takes the values of its side. Plane vertices snap
+/// onto this side's cut points only along the plane's edges, so the plane stays flat.
+pub struct PlaneSide<'a> {
+    /// The plane, a grid plane of the background.
+    pub plane: FeaturePlane,
+    /// Which side: `x[axis] <= value` (true) or `x[axis] >= value`.
+    pub below: bool,
+    /// The domain function on that side.
+    pub phi: &'a (dyn Fn([f64; 3]) -> f64 + Sync),
+}
+
 /// Carve the domain `phi < 0` out of `background`. Returns the carved linear mesh (unused
 /// vertices removed, numbering in background order, cut points after the vertices) and counts.
+/// With a [`PlaneSide`], the tetrahedra on that side of its plane are carved with its function.
 pub fn carve(
     background: &LinearMesh,
     phi: impl Fn([f64; 3]) -> f64 + Sync,
     planes: &[FeaturePlane],
+    side: Option<PlaneSide<'_>>,
     alpha: f64,
 ) -> (LinearMesh, CarveStats) {
     let mut points = background.points.clone();
     let tets = &background.tets;
+    let phis: [&(dyn Fn([f64; 3]) -> f64 + Sync); 2] = [&phi, side.as_ref().map_or(&phi, |s| s.phi)];
     // Values at round-off level are zeros: a root found at such a vertex would duplicate it.
-    let mut f: Vec<f64> = points.par_iter().map(|&p| phi(p)).map(|v| if v.abs() < 1e-12 { 0.0 } else { v }).collect();
-    // Unique edges, in a deterministic order.
-    let mut edges: Vec<(u32, u32)> = tets
-        .iter()
-        .flat_map(|t| [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)].map(|(i, j)| (t[i].min(t[j]), t[i].max(t[j]))))
-        .collect();
-    edges.par_sort_unstable();
-    edges.dedup();
+    let zero_small = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+    let mut f: [Vec<f64>; 2] = [0, 1].map(|k| {
+        if k == 1 && side.is_none() {
+            return Vec::new();
+        }
+        points.par_iter().map(|&p| zero_small(phis[k](p))).collect()
+    });
+    // Which values each tetrahedron takes: 1 on the plane side, 0 elsewhere.
+    let tet_side: Vec<usize> = match &side {
+        None => vec![0; tets.len()],
+        Some(s) => tets
+            .par_iter()
+            .map(|t| {
+                let x = |v: u32| points[v as usize][s.plane.axis];
+                let on_side = |v: u32| if s.below { x(v) <= s.plane.value } else { x(v) >= s.plane.value };
+                t.iter().all(|&v| on_side(v)) as usize
+            })
+            .collect(),
+    };
+    // Unique edges of each side, in a deterministic order.
+    let edges: [Vec<(u32, u32)>; 2] = [0, 1].map(|k| {
+        let mut e: Vec<(u32, u32)> = tets
+            .iter()
+            .zip(&tet_side)
+            .filter(|&(_, &s)| s == k)
+            .flat_map(|(t, _)| {
+                [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)].map(|(i, j)| (t[i].min(t[j]), t[i].max(t[j])))
+            })
+            .collect();
+        e.par_sort_unstable();
+        e.dedup();
+        e
+    });
     let crossing = |f: &[f64], (u, v): (u32, u32)| {
         let (a, b) = (f[u as usize], f[v as usize]);
         (a < 0.0 && b > 0.0) || (a > 0.0 && b < 0.0)
     };
-    let cut_t: Vec<((u32, u32), f64)> = edges
-        .par_iter()
-        .filter(|&&e| crossing(&f, e))
-        .map(|&(u, v)| {
-            let (a, b) = (points[u as usize], points[v as usize]);
-            ((u, v), root(&phi, a, b, f[u as usize], f[v as usize]))
-        })
-        .collect();
-    let on_plane = |p: [f64; 3]| -> Option<usize> { planes.iter().position(|q| p[q.axis] == q.value) };
-    // Snap candidates: for each vertex the nearest cut (as a fraction of its edge).
-    let mut best: HashMap<u32, (f64, [f64; 3])> = HashMap::new();
-    for &((u, v), t) in &cut_t {
-        let (pu, pv) = (points[u as usize], points[v as usize]);
-        let same_plane = |a: [f64; 3], b: [f64; 3]| planes.iter().any(|q| a[q.axis] == q.value && b[q.axis] == q.value);
-        let allowed = |w: [f64; 3]| on_plane(w).is_none() || same_plane(pu, pv);
-        let x = lerp(pu, pv, t);
-        for (w, frac) in [(u, t), (v, 1.0 - t)] {
-            if frac < alpha && allowed(points[w as usize]) {
-                let e = best.entry(w).or_insert((f64::INFINITY, x));
-                if frac < e.0 {
-                    *e = (frac, x);
+    let cut_t: [Vec<((u32, u32), f64)>; 2] = [0, 1].map(|k| {
+        edges[k]
+            .par_iter()
+            .filter(|&&e| crossing(&f[k], e))
+            .map(|&(u, v)| {
+                let (a, b) = (points[u as usize], points[v as usize]);
+                ((u, v), root(&phis[k], a, b, f[k][u as usize], f[k][v as usize]))
+            })
+            .collect()
+    });
+    // Snap candidates: for each vertex the nearest cut (as a fraction of its edge) and its side.
+    let mut best: HashMap<u32, (f64, [f64; 3], usize)> = HashMap::new();
+    for (k, cuts) in cut_t.iter().enumerate() {
+        let side_plane = side.as_ref().filter(|_| k == 1).map(|s| s.plane);
+        let features: Vec<FeaturePlane> = planes.iter().copied().chain(side_plane).collect();
+        let on_plane = |p: [f64; 3]| features.iter().any(|q| p[q.axis] == q.value);
+        let same_plane =
+            |a: [f64; 3], b: [f64; 3]| features.iter().any(|q| a[q.axis] == q.value && b[q.axis] == q.value);
+        for &((u, v), t) in cuts {
+            let (pu, pv) = (points[u as usize], points[v as usize]);
+            let allowed = |w: [f64; 3]| !on_plane(w) || same_plane(pu, pv);
+            let x = lerp(pu, pv, t);
+            for (w, frac) in [(u, t), (v, 1.0 - t)] {
+                if frac < alpha && allowed(points[w as usize]) {
+                    let e = best.entry(w).or_insert((f64::INFINITY, x, k));
+                    if frac < e.0 {
+                        *e = (frac, x, k);
+                    }
                 }
             }
         }
@@ -142,10 +200,10 @@ pub fn carve(
         }
     }
     let mut stats = CarveStats::default();
-    let mut order: Vec<(u32, f64)> = best.iter().map(|(&v, &(frac, _))| (v, frac)).collect();
+    let mut order: Vec<(u32, f64)> = best.iter().map(|(&v, &(frac, _, _))| (v, frac)).collect();
     order.sort_unstable_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     for (v, _) in order {
-        let target = best[&v].1;
+        let (_, target, k) = best[&v];
         let old = points[v as usize];
         let before: f64 = star[v as usize]
             .iter()
@@ -159,32 +217,45 @@ pub fn carve(
             tet_volume(p) * tet_volume(q) > 0.0 && min_dihedral(p) > (0.25 * before).min(5.0)
         });
         if ok {
-            f[v as usize] = 0.0;
+            f[k][v as usize] = 0.0;
+            // The other side's value where the vertex now is (on the crease: zero too).
+            if side.is_some() {
+                f[1 - k][v as usize] = zero_small(phis[1 - k](target));
+            }
             stats.snapped += 1;
         } else {
             points[v as usize] = old;
             stats.snaps_skipped += 1;
         }
     }
-    // Remaining cuts: new vertices after all background vertices.
-    let mut cut_id: HashMap<(u32, u32), u32> = HashMap::new();
-    for &((u, v), t) in &cut_t {
-        if crossing(&f, (u, v)) {
-            // The positions are those the root was found on: neither end has moved.
-            points.push(lerp(points[u as usize], points[v as usize], t));
-            cut_id.insert((u, v), (points.len() - 1) as u32);
+    // Remaining cuts: new vertices after all background vertices, each side's in turn.
+    let mut cut_id: [HashMap<(u32, u32), u32>; 2] = [HashMap::new(), HashMap::new()];
+    for k in 0..2 {
+        for &((u, v), t) in &cut_t[k] {
+            if crossing(&f[k], (u, v)) {
+                // An edge in the plane cut on both sides (where another surface crosses the plane,
+                // as the channel's wall does, both functions have the same root there) gets one
+                // point, so the plane's faces split alike on both sides.
+                if let Some(&id) = cut_id[0].get(&(u, v)).filter(|_| k == 1) {
+                    cut_id[1].insert((u, v), id);
+                    continue;
+                }
+                // The positions are those the root was found on: neither end has moved.
+                points.push(lerp(points[u as usize], points[v as usize], t));
+                cut_id[k].insert((u, v), (points.len() - 1) as u32);
+            }
         }
     }
-    stats.cuts = cut_id.len();
+    stats.cuts = points.len() - background.points.len();
     let mut out: Vec<[u32; 4]> = Vec::with_capacity(tets.len());
-    for t in tets {
-        let s = t.map(|i| f[i as usize]);
+    for (t, &k) in tets.iter().zip(&tet_side) {
+        let s = t.map(|i| f[k][i as usize]);
         let neg = s.iter().filter(|&&x| x < 0.0).count();
         let pos = s.iter().filter(|&&x| x > 0.0).count();
         if pos == 0 {
             if neg > 0 || {
                 let p = t.map(|i| points[i as usize]);
-                phi([0, 1, 2].map(|d| (p[0][d] + p[1][d] + p[2][d] + p[3][d]) / 4.0)) < 0.0
+                phis[k]([0, 1, 2].map(|d| (p[0][d] + p[1][d] + p[2][d] + p[3][d]) / 4.0)) < 0.0
             } {
                 out.push(*t);
             }
@@ -193,7 +264,7 @@ pub fn carve(
         if neg == 0 {
             continue;
         }
-        split(t, &s, &cut_id, &mut out);
+        split(t, &s, &cut_id[k], &mut out);
     }
     // Drop unused vertices, keeping the order.
     let mut new_id = vec![u32::MAX; points.len()];
@@ -278,7 +349,7 @@ mod tests {
 
     fn ball(alpha: f64) -> (LinearMesh, CarveStats) {
         let bg = crate::bisection::graded_box([-1.0; 3], [1.0; 3], [4, 4, 4], |_| 0.15, 20);
-        carve(&bg, |p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.7, &[], alpha)
+        carve(&bg, |p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.7, &[], None, alpha)
     }
 
     #[test]
@@ -316,7 +387,7 @@ mod tests {
         let axes: Vec<f64> = (0..=8).map(|i| -1.0 + 0.25 * i as f64).collect();
         let bg = crate::bisection::graded_grid([&axes, &axes, &axes], |_| 0.15, 20);
         let phi = |p: [f64; 3]| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.7).max(p[0]);
-        let (m, _) = carve(&bg, phi, &[FeaturePlane { axis: 0, value: 0.0 }], 0.25);
+        let (m, _) = carve(&bg, phi, &[FeaturePlane { axis: 0, value: 0.0 }], None, 0.25);
         let q = TetMesh::from_linear(m.points.clone(), m.tets.clone(), |_| 1, |_, p, _| p).unwrap();
         q.check_topology().unwrap();
         let flat: f64 = q
@@ -333,5 +404,56 @@ mod tests {
                 assert!(p[0] == 0.0 || (r - 0.7).abs() < 1e-10, "{p:?}");
             }
         }
+    }
+
+    /// A body (`x >= 0`, `r < 0.6`) with a rod of radius 0.3 standing out of its face `x = 0`
+    /// along `-x`, in a channel of radius 0.9. Carved with the plane's rod side, every boundary
+    /// face near the rod's root lies in the face or on the rod and the crease has vertices
+    /// (without it the carving chamfers the crease with faces across the fluid); the plane's
+    /// faces in the fluid, where the wall crosses the plane, are shared by both sides (an edge
+    /// cut by both sides' functions once each left a crack along the wall, found through a 2 %
+    /// drop of the flow rate in the narrow channel's free-swimming results).
+    #[test]
+    fn plane_side_resolves_the_crease_of_a_rod_on_a_plane() {
+        let axes: Vec<f64> = (0..=8).map(|i| -1.0 + 0.25 * i as f64).collect();
+        let bg = crate::bisection::graded_grid([&axes, &axes, &axes], |_| 0.12, 20);
+        let r = |p: [f64; 3]| p[1].hypot(p[2]);
+        let rod = |p: [f64; 3]| 0.3 - r(p);
+        let wall = |p: [f64; 3]| r(p) - 0.9;
+        let phi = |p: [f64; 3]| wall(p).max(-((-p[0]).max(r(p) - 0.6))).max(-(p[0].max(r(p) - 0.3)));
+        let rod_side = |p: [f64; 3]| wall(p).max(rod(p));
+        let plane = FeaturePlane { axis: 0, value: 0.0 };
+        let carved = |side: Option<PlaneSide<'_>>| {
+            let (m, _) = carve(&bg, phi, &[], side, 0.3);
+            let q = TetMesh::from_linear(m.points.clone(), m.tets.clone(), |_| 1, |_, p, _| p).unwrap();
+            q.check_topology().unwrap();
+            let on_rod = |p: [f64; 3]| rod(p).abs() < 1e-9;
+            let crease = m.points.iter().filter(|p| p[0] == 0.0 && on_rod(**p)).count();
+            let faces: Vec<Vec<[f64; 3]>> = q
+                .faces
+                .iter()
+                .map(|f| q.face_global_nodes(f)[..3].iter().map(|&v| q.points[v as usize]).collect())
+                .collect();
+            let centre_r = |c: &[[f64; 3]]| r([0, 1, 2].map(|k| c.iter().map(|p| p[k]).sum::<f64>() / 3.0));
+            let in_plane = |c: &[[f64; 3]]| c.iter().all(|p| p[0] == 0.0);
+            let off = faces
+                .iter()
+                .filter(|c| c.iter().all(|&p| r(p) < 0.45 && p[0] > -0.5))
+                .filter(|c| !(in_plane(c) || c.iter().all(|&p| on_rod(p))))
+                .count();
+            let cracks = faces.iter().filter(|c| in_plane(c) && (0.7..0.9).contains(&centre_r(c))).count();
+            (off, crease, cracks, q.volume())
+        };
+        let (off, crease, cracks, volume) = carved(Some(PlaneSide { plane, below: true, phi: &rod_side }));
+        assert_eq!(off, 0, "faces neither on the plane nor on the rod");
+        assert_eq!(cracks, 0, "boundary faces on the plane in the fluid");
+        assert!(crease >= 12, "{crease} vertices on the crease");
+        // The channel without the body and the rod (polygons of chords: within 1 %).
+        let exact = std::f64::consts::PI * (0.81 * 2.0 - 0.36 - 0.09);
+        assert!((volume / exact - 1.0).abs() < 1e-2, "volume {volume} vs {exact}");
+        println!("with the side: {crease} crease vertices, volume {volume:.5} ({exact:.5})");
+        let (off, crease, cracks, _) = carved(None);
+        println!("without: {off} faces off the surfaces, {crease} crease vertices, {cracks} on the plane in the fluid");
+        assert!(off > 0 && crease == 0, "the plain carving resolved the crease: {off} faces off, {crease} on it");
     }
 }

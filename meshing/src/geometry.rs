@@ -69,54 +69,20 @@ pub struct SwimmerDomain {
 ///
 /// `r` the domain's `filament_radius`, `rho_0` the radius at the root and `w` the width of the
 /// taper: the mesher's offset tube around the tail must stay inside the centre line's curvature
-/// radius, which is smallest on the root ramp (0.11 for the D tails). A **collar**, a cone at 45
-/// degrees of height `f`, joins the tube to the rear face: in the meridian half-plane `(x, rho)`
-/// about the x axis its surface is the segment from the tube at `(-f, rho_0)` to the rear face at
-/// `(0, rho_0 + f)`. A right-angled crease between the tube and the face is chamfered by the
-/// carving by about the local size, and the shell, whose rays start from the offset tube, then
-/// misses the filament's last 0.02-0.05 before the body (B3: tail area -0.6 %, measured on a
-/// development version without the collar); the collar's two creases are obtuse and carved more
-/// closely. (A tangent fillet was tried in development: where it meets the
-/// face its surface contains the rays, and the prisms swept there are flat.)
+/// radius, which is smallest on the root ramp (0.11 for the D tails). The tube meets the rear
+/// face at a right angle (the centre line leaves the face along the axis), a crease the carving
+/// resolves with the plane's own function on the tail's side (`carving::PlaneSide`). (Until
+/// 2026-12-17 a conical collar joined it to the face, because the carving chamfered that crease;
+/// a tangent fillet was tried too: where it meets the face its surface contains the rays, and the
+/// prisms swept there are flat.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootTaper {
     /// Radius at the root, `rho_0`.
     pub root_radius: f64,
     /// Width `w` over which the radius grows to the filament radius.
     pub width: f64,
-    /// Radius `f` of the collar (0: the tube meets the rear face at a crease).
-    pub collar: f64,
     /// Radius of the filament inside the tapered tube, which the shell between them is swept to.
     pub inner_radius: f64,
-}
-
-impl RootTaper {
-    /// Signed distance to the collar's cone where its nearest point lies on the cone's segment
-    /// (`None` elsewhere, or without a collar): `(rho - rho_0 - f - x) / sqrt 2`, negative in the
-    /// collar's solid.
-    pub fn collar_distance(&self, p: [f64; 3]) -> Option<f64> {
-        let f = self.collar;
-        if f <= 0.0 {
-            return None;
-        }
-        let rho = p[1].hypot(p[2]);
-        let d = (rho - self.root_radius - f - p[0]) / std::f64::consts::SQRT_2;
-        // The foot of the perpendicular, (x + d / sqrt 2, rho - d / sqrt 2), on the segment.
-        let foot = p[0] + d / std::f64::consts::SQRT_2;
-        (-f..=0.0).contains(&foot).then_some(d)
-    }
-
-    /// The point of the collar's cone nearest `p` (in `p`'s meridian plane).
-    pub fn project_on_collar(&self, p: [f64; 3]) -> [f64; 3] {
-        let rho = p[1].hypot(p[2]);
-        let d = (rho - self.root_radius - self.collar - p[0]) / std::f64::consts::SQRT_2;
-        if rho == 0.0 {
-            return p;
-        }
-        let h = d / std::f64::consts::SQRT_2;
-        let scale = (rho - h) / rho;
-        [p[0] + h, p[1] * scale, p[2] * scale]
-    }
 }
 
 fn norm(v: [f64; 3]) -> f64 {
@@ -275,11 +241,7 @@ impl SwimmerDomain {
                 } else {
                     d - r
                 };
-                let dist = match self.root_taper.and_then(|t| t.collar_distance(p)) {
-                    Some(collar) => tube.min(collar),
-                    None => tube,
-                };
-                (dist, Some(s))
+                (tube, Some(s))
             }
         }
     }

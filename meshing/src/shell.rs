@@ -8,19 +8,20 @@
 //! the radii.
 //!
 //! Status: **experimental**, opt-in with `mesh.shell_ratio`. It meshes every thesis robot
-//! validly, with fewer elements (2 layers: 75.8k-144k at the standard preset, against 105k-204k)
-//! and every area within the targets, but the elements at the tail's root still miss the 8-165
-//! degree targets on most robots, and the solver's refinement needs more steps on it
-//! (docs/meshing.md, "The tail shell", has the measurements and the causes).
+//! validly, with fewer elements (2 layers: 75.6k-144k at the standard preset, against 105k-204k)
+//! and every area within the targets, and 40 of the 55 case files within the 8-165 degree
+//! targets; the other 15 keep a few elements on thin filament triangles, six are still above
+//! 120k, and the solver's refinement needs more steps on it (docs/meshing.md, "The tail shell",
+//! has the measurements and the causes).
 //!
 //! Construction:
 //!
 //! 1. The swimmer mesher meshes the fluid outside the **offset tube** of radius `rho(s)` around
 //!    the same centre line ([`offset_tube`]: `rho = R r` away from the root, tapered towards
-//!    the root so that `rho kappa <= 0.6` everywhere, `kappa` the centre line's curvature, and
-//!    joined to the rear face by a conical collar, [`RootTaper`]). Its surface triangles are
-//!    isotropic at the offset tube's size, which the root taper scales down with the shell's
-//!    thickness.
+//!    the root so that `rho kappa <= 0.6` everywhere, `kappa` the centre line's curvature,
+//!    [`RootTaper`]; it meets the rear face at a right angle, and the carving puts vertices on
+//!    that crease, `carving::PlaneSide`). Its surface triangles are isotropic at the offset
+//!    tube's size, which the root taper scales down with the shell's thickness.
 //! 2. **Surface flips** (`flip_offset_surface`): the rays shrink the offset tube `R` times
 //!    around the filament, so a triangle flat across it becomes a sliver on the filament; boundary
 //!    2-2 flips of the offset mesh re-join such triangles (the offset tube is an interface, not
@@ -35,8 +36,7 @@
 //!
 //!    geometric layers from the filament (`t = 0`, exactly on the tube of radius `r`) to `X`
 //!    (`t = J`). On the body's rear plane the ray is taken in that plane (`s* = 0`), so the
-//!    shell's side faces there are flat body faces, and the carving's chamfer of the collar's
-//!    crease is swept too where its prisms can be good (`is_swept`).
+//!    shell's side faces there are flat body faces, from the crease down to the filament's root.
 //! 4. Each surface triangle sweeps `J` prisms, split into three tetrahedra each with the side
 //!    diagonals chosen for the worst element (`split_prisms`, [`crate::prism`]; the
 //!    minimum-index rule is the start), so neighbouring prisms agree. Every mid-edge node is
@@ -57,19 +57,6 @@ use crate::prism::PrismSplits;
 /// Largest `rho kappa` of the offset tube: the normal rays of a curve cross at `1 / kappa`, and
 /// the layers on the inside of a bend are compressed by `1 - rho kappa`.
 pub const MAX_RHO_KAPPA: f64 = 0.6;
-
-/// Height of the offset tube's collar at the root (the join to the rear face, [`RootTaper`])
-/// times the root's curvature. The collar's rays reach `rho_0 + f`, up to `0.85 / kappa(0)`,
-/// beyond the `MAX_RHO_KAPPA` of the rest, and the prisms there are skewed (B3's worst, 0.77
-/// degrees, `HELISIM_MESH_DEBUG=1 helisim mesh`); a development version that kept the reach
-/// within 0.6 left the D tails' root no room (D6 failed with a flat element).
-pub const COLLAR_RHO_KAPPA: f64 = 0.25;
-
-/// Largest collar height over the offset tube's root radius: the carving marks the faces across
-/// the collar's crease with the rear face as body, and a taller collar has more of them (A1,
-/// whose straight root allows a collar of 0.11: body area +0.55 % in development, +0.47 % with the
-/// cap).
-pub const COLLAR_OVER_ROOT: f64 = 0.4;
 
 /// Longest edge at the offset tube's tip cap over the cap's radius.
 pub const CAP_SIZE: f64 = 0.7;
@@ -111,13 +98,6 @@ pub struct OffsetTube {
     pub rho_kappa: f64,
 }
 
-impl OffsetTube {
-    /// The tube's rim on the rear face, where the collar meets it.
-    fn rim(&self) -> f64 {
-        self.domain.tail_radius_at(0.0) + self.domain.root_taper.map_or(0.0, |t| t.collar)
-    }
-}
-
 /// Whether `p` lies on the body's rear plane `x = 0` (carved vertices there are exactly on it, up
 /// to the projections' round-off).
 fn on_rear_plane(p: [f64; 3]) -> bool {
@@ -149,10 +129,9 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
     loop {
         let outer = ratio * d.filament_radius;
         let root_radius = (MAX_RHO_KAPPA / kappa[0]).clamp(d.filament_radius, outer);
-        let collar = (COLLAR_RHO_KAPPA / kappa[0]).min(COLLAR_OVER_ROOT * root_radius);
         let offset = SwimmerDomain {
             filament_radius: outer,
-            root_taper: Some(RootTaper { root_radius, width, collar, inner_radius: d.filament_radius }),
+            root_taper: Some(RootTaper { root_radius, width, inner_radius: d.filament_radius }),
             ..d.clone()
         };
         let worst = kappa
@@ -225,6 +204,9 @@ pub struct ShellStats {
     /// Edges around the filament: `2 pi` over the mean of (edge length / ray length) over the
     /// offset tube's edges, which the rays carry to the filament.
     pub edges_around: f64,
+    /// Largest distance from the rear face of a vertex on the swept patch's rim: 0 when the
+    /// shell reaches the face all round (a chamfered crease would leave it short).
+    pub rim_gap: f64,
 }
 
 /// Fill the space between the filament of `d` and the offset tube of `outer` (a mesh of
@@ -237,14 +219,11 @@ pub fn add_shell(
     layers: usize,
 ) -> Result<(TetMesh, ShellStats), MeshError> {
     let r = d.filament_radius;
-    // The offset tube's rim on the rear face: where the collar meets it.
-    let rim = offset.rim();
     let j_top = layers;
-    let (flipped, surface_flips) = flip_offset_surface(outer, d, rim)?;
+    let (flipped, surface_flips) = flip_offset_surface(outer, d)?;
     let outer = &flipped;
-    // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02);
-    // the chamfer faces at the rear face that `is_swept` refuses stay boundary faces (body).
-    let swept = |f: &crate::mesh::BoundaryFace| is_swept(outer, f, d, rim);
+    // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02).
+    let swept = |f: &crate::mesh::BoundaryFace| f.marker == markers::TAIL;
     let faces: Vec<[u32; 6]> = outer.faces.iter().filter(|f| swept(f)).map(|f| outer.face_global_nodes(f)).collect();
     if faces.is_empty() {
         return Err(MeshError::Parameter("the offset mesh has no tail surface".into()));
@@ -366,22 +345,21 @@ pub fn add_shell(
         let ray_directions: Vec<[[f64; 3]; 3]> =
             faces.iter().map(|f| [f[0], f[1], f[2]].map(|n| rays[index[&n]].n)).collect();
         print_surface(&triangles, &ray_directions);
-        // The swept patch's rim: where it stops short of the rear face.
-        let mut uses: BTreeMap<(u32, u32), usize> = BTreeMap::new();
-        for f in &faces {
-            for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[0], f[2])] {
-                *uses.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
-        }
-        let rim_x: Vec<f64> = uses
-            .iter()
-            .filter(|e| *e.1 == 1)
-            .flat_map(|(&(a, b), _)| [a, b])
-            .map(|v| outer.points[v as usize][0])
-            .collect();
-        let lowest = rim_x.iter().copied().fold(0.0, f64::min);
-        eprintln!("shell: rim of the swept patch at x = {lowest:.4}..0 ({} edge ends)", rim_x.len());
     }
+    // The swept patch's rim, the edges of one swept triangle: on the rear face where the carving
+    // put the crease's vertices there.
+    let mut uses: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+    for f in &faces {
+        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[0], f[2])] {
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let rim_gap = uses
+        .iter()
+        .filter(|e| *e.1 == 1)
+        .flat_map(|(&(a, b), _)| [a, b])
+        .map(|v| outer.points[v as usize][0].abs())
+        .fold(0.0, f64::max);
     let closed_split = split_closed(&mut tets, &mut points, &triangles);
     let shell_tets = tets.len();
     let mut all = outer.tets.clone();
@@ -405,51 +383,10 @@ pub fn add_shell(
         rho_kappa: offset.rho_kappa,
         ratio: offset.ratio,
         edges_around: 2.0 * std::f64::consts::PI / rel,
+        rim_gap,
     };
     Ok((mesh, stats))
 }
-
-/// Whether the boundary face `f` of the offset mesh is swept: a tail face, unless it has a vertex
-/// on the rear plane beyond the offset tube's `rim` and would sweep a poor prism. The carving does
-/// not put vertices on the crease where the collar meets the rear face (the plane's grid vertices
-/// lie on the body surface, so no cut points fall there) and chamfers it with faces from the
-/// collar to the plane beyond the rim. Swept, their rays on the plane stay in it and the shell
-/// reaches the rear face exactly; left as body faces, the chamfer is a body surface in the fluid
-/// (the A robots' body area +0.47 %, before). A chamfer face is swept if its [`sweep_score`] is at
-/// least [`CHAMFER_SCORE`]: two plane vertices on one radial line, or a face in a meridian plane,
-/// would have nearly collinear feet on the filament.
-fn is_swept(outer: &TetMesh, f: &crate::mesh::BoundaryFace, d: &SwimmerDomain, rim: f64) -> bool {
-    if f.marker != markers::TAIL {
-        return false;
-    }
-    let c = d.helix.point(0.0);
-    let g = outer.face_global_nodes(f);
-    let corners = [g[0], g[1], g[2]].map(|v| outer.points[v as usize]);
-    let beyond_rim = |p: [f64; 3]| on_rear_plane(p) && (p[1] - c[1]).hypot(p[2] - c[2]) > rim * (1.0 + 1e-6);
-    if !corners.iter().any(|&p| beyond_rim(p)) {
-        return true;
-    }
-    // Two plane vertices on nearly one radial line would have nearly one foot.
-    let around: Vec<f64> =
-        corners.iter().filter(|&&p| on_rear_plane(p)).map(|p| (p[2] - c[2]).atan2(p[1] - c[1])).collect();
-    for i in 0..around.len() {
-        for j in 0..i {
-            let gap = (around[i] - around[j]).rem_euclid(std::f64::consts::TAU);
-            if gap.min(std::f64::consts::TAU - gap) < CHAMFER_SPREAD.to_radians() {
-                return false;
-            }
-        }
-    }
-    let rays = corners.map(|p| Ray::through(d, p));
-    let feet = [0, 1, 2].map(|k| rays[k].at(d.filament_radius, 0.0, 1));
-    sweep_score(corners, feet, rays.map(|ray| ray.n)) >= CHAMFER_SCORE
-}
-
-/// Smallest angle around the root between two rear-plane vertices of a swept chamfer face.
-const CHAMFER_SPREAD: f64 = 15.0;
-
-/// Smallest [`sweep_score`] (degrees) of a chamfer face at the rear face that is swept.
-const CHAMFER_SCORE: f64 = 4.0;
 
 /// A swept triangle's fitness for the sweep, in degrees: the smaller of its image's smallest angle
 /// on the filament (where the rays carry it, shrunk around the filament by the radius ratio) and
@@ -499,7 +436,7 @@ const SWEEP_TARGET: f64 = 20.0;
 /// with a quality ([`crate::flips::quality`]) at least the smaller of the old ones' and 1 (8 and
 /// 165 degrees); the new edge `cd` is straight. Passes until none is made (at most 8). Returns the
 /// mesh (renumbered) and the number of flips.
-fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain, rim: f64) -> Result<(TetMesh, usize), MeshError> {
+fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain) -> Result<(TetMesh, usize), MeshError> {
     let mut points = outer.points.clone();
     let mut tets = outer.tets.clone();
     let r = d.filament_radius;
@@ -509,7 +446,7 @@ fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain, rim: f64) -> Result<(
     for f in &outer.faces {
         let g = outer.face_global_nodes(f);
         let mut key = [g[0], g[1], g[2]];
-        if is_swept(outer, f, d, rim) {
+        if f.marker == markers::TAIL {
             key.sort_unstable();
             swept.insert(key);
         } else {
@@ -960,25 +897,5 @@ mod tests {
         assert!(rho_kappa > 0.95 * MAX_RHO_KAPPA, "lowered no further than needed: {rho_kappa}");
         // Only the helical tube has a shell.
         assert!(offset_tube(&domain(0.2, 1.6, TailShape::Straight), Shell { ratio: 3.0, layers: 3 }).is_err());
-    }
-
-    #[test]
-    fn collar_projection_lands_on_the_cone_and_the_distance_has_the_fluid_sign() {
-        let t = RootTaper { root_radius: 0.12, width: 0.3, collar: 0.05, inner_radius: 0.05 };
-        for p in [[-0.04, 0.19, 0.0], [-0.03, 0.0, 0.11], [-0.01, -0.1, 0.1]] {
-            let q = t.project_on_collar(p);
-            let d = t.collar_distance(q).expect("on the cone's segment");
-            assert!(d.abs() < 1e-12, "projection {q:?} is {d} off the cone");
-            let rho = q[1].hypot(q[2]);
-            assert!((rho - (0.12 + 0.05 + q[0])).abs() < 1e-12);
-            // The meridian plane is kept.
-            assert!((p[2].atan2(p[1]) - q[2].atan2(q[1])).abs() < 1e-12);
-        }
-        // Outside the cone (larger rho at the same x) is fluid: positive.
-        assert!(t.collar_distance([-0.02, 0.17, 0.0]).unwrap() > 0.0);
-        assert!(t.collar_distance([-0.02, 0.13, 0.0]).unwrap() < 0.0);
-        // Beyond the segment's ends the tube or the rear face is the nearer surface.
-        assert_eq!(t.collar_distance([-0.2, 0.2, 0.0]), None);
-        assert_eq!(RootTaper { collar: 0.0, ..t }.collar_distance([-0.02, 0.2, 0.0]), None);
     }
 }

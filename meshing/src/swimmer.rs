@@ -20,7 +20,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::bisection::graded_grid_stretched;
-use crate::carving::{carve, CarveStats, FeaturePlane};
+use crate::carving::{carve, CarveStats, FeaturePlane, PlaneSide};
 use crate::flips::{improve_topology, FlipStats};
 use crate::geometry::{SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
@@ -314,15 +314,9 @@ impl Surfaces<'_> {
             Surface::FrontFace => [d.cylinder_length, p[1], p[2]],
             Surface::Tail => match d.tail {
                 TailShape::Helical => {
-                    let (s, dist) = d.closest_on_centre_line(p);
-                    match d.root_taper.and_then(|t| t.collar_distance(p).map(|c| (t, c))) {
-                        // The shell's offset tube: its collar where that is nearer than the tube.
-                        Some((t, c)) if c.abs() < (dist - d.tail_radius_at(s)).abs() => t.project_on_collar(p),
-                        _ => {
-                            let c = d.helix.point(s);
-                            radial(p, [c[0], c[1], c[2]], None, d.tail_radius_at(s))
-                        }
-                    }
+                    let s = d.closest_on_centre_line(p).0;
+                    let c = d.helix.point(s);
+                    radial(p, [c[0], c[1], c[2]], None, d.tail_radius_at(s))
                 }
                 TailShape::Straight => radial(p, [0.0; 3], Some(0), d.filament_radius),
                 TailShape::Sheared => {
@@ -490,7 +484,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         Some(shell) if d.tail == TailShape::Helical => {
             // The carved mesh outside the offset tube, at the tail size scaled by the radii (the
             // same number of edges around); the root keeps the filament's size, where the offset
-            // tube's collar meets the rear face.
+            // tube meets the rear face.
             let offset = crate::shell::offset_tube(d, shell)?;
             let outer_sizes = MeshSizes { tail: (sizes.tail * offset.ratio).min(sizes.far), shell: None, ..*sizes };
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
@@ -575,7 +569,7 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
         // meet at its centre: a cap of few large chords sweeps flat prisms (B4: 0.00 degrees
         // before this size, in development).
         let d_root = match d.root_taper {
-            Some(t) => p[0].hypot(p[1].hypot(p[2]) - t.root_radius - t.collar),
+            Some(t) => p[0].hypot(p[1].hypot(p[2]) - t.root_radius),
             None => (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(),
         };
         let h_cap = match d.root_taper {
@@ -636,7 +630,18 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     let phi = |p: [f64; 3]| {
         (p[1].hypot(p[2] - d.offset) - d.channel_radius).max(-d.body_distance(p)).max(-d.tail_distance(p))
     };
-    let (mut carved, carve_stats) = carve(&background, phi, &planes, 0.3);
+    // The shell's offset tube meets the rear face at a crease: behind the face, the fluid is
+    // that outside the tube alone (`carving::PlaneSide`).
+    let phi_tail = |p: [f64; 3]| (p[1].hypot(p[2] - d.offset) - d.channel_radius).max(-d.tail_distance(p));
+    let side = d.root_taper.is_some().then_some(PlaneSide {
+        plane: FeaturePlane { axis: 0, value: 0.0 },
+        below: true,
+        phi: &phi_tail,
+    });
+    let (mut carved, carve_stats) = carve(&background, phi, &planes, side, 0.3);
+    if debug {
+        eprintln!("carved: {carve_stats:?}");
+    }
     // A tetrahedron with all its nodes on the boundary can leave a pressure with no unknown
     // velocity to act on (see `closed_elements`): give each one an interior vertex.
     let closed_split = crate::closed_elements::split_closed_tets(&mut carved);
