@@ -120,8 +120,8 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// the rim up to 0.043 short of the face), and no pressure left without an unknown velocity (at
 /// the root's rim a prism of three boundary rays has every node on the boundary: B3's coarse
 /// solve stopped at a residual of 3e-6 before they were split). The dihedral angle targets are
-/// asserted where they hold (A1 and D3; docs/meshing.md, "The tail shell", has all 55 case
-/// files); on B3 (6.9 degrees at one element of the root), D6 and B4 they are only printed.
+/// asserted where they hold (A1, D3, D6 and B4; docs/meshing.md, "The tail shell", has all 55
+/// case files); on B3 (7.55 degrees at two elements along the tail) they are only printed.
 /// B4 off the axis at the tail phase 270 degrees: a closed element split at its curved centre
 /// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
 #[test]
@@ -150,8 +150,9 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
             isotropic.quality.tets
         );
         assert_eq!(shell.rim_gap, 0.0, "{label}: the shell stops short of the rear face");
-        // 2026-12-17: A1 9.0-163.1 degrees (3.3-175.0 with the collar), D3 9.0-162.4.
-        if robot == "A1" || robot == "D3" {
+        // 2026-12-17: A1 9.0-163.1 degrees (3.3-175.0 with the collar), D3 8.0-162.9, D6 9.0-161.8
+        // (7.85-165.4 before the offset tube's vertices slid along it).
+        if robot != "B3" {
             assert!(misses.is_empty(), "{label}: {misses:?}");
         }
         assert!(misses.iter().all(|m| m.contains("dihedral")), "{label}: {misses:?}");

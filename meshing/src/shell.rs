@@ -9,10 +9,10 @@
 //!
 //! Status: **experimental**, opt-in with `mesh.shell_ratio`. It meshes every thesis robot
 //! validly, with fewer elements (2 layers: 75.6k-144k at the standard preset, against 105k-204k)
-//! and every area within the targets, and 40 of the 55 case files within the 8-165 degree
-//! targets; the other 15 keep a few elements on thin filament triangles, six are still above
-//! 120k, and the solver's refinement needs more steps on it (docs/meshing.md, "The tail shell",
-//! has the measurements and the causes).
+//! and every area within the targets, and 49 of the 55 case files within the 8-165 degree
+//! targets (A6 and B3 keep one or two elements of 6.95 and 7.55); six are still above 120k, and
+//! the solver's refinement needs more steps on it (docs/meshing.md, "The tail shell", has the
+//! measurements and the causes).
 //!
 //! Construction:
 //!
@@ -25,7 +25,8 @@
 //! 2. **Surface flips** (`flip_offset_surface`): the rays shrink the offset tube `R` times
 //!    around the filament, so a triangle flat across it becomes a sliver on the filament; boundary
 //!    2-2 flips of the offset mesh re-join such triangles (the offset tube is an interface, not
-//!    a surface to resolve).
+//!    a surface to resolve), and its vertices then slide along the tube to reshape the triangles
+//!    that are still poor (`slide_on_offset_tube`).
 //! 3. Every vertex `X` of that surface is mapped along its normal ray to the filament: with
 //!    `c(s*)` the closest centre-line point, `n = (X - c) / |X - c|` and `d = |X - c|`, layer `j`
 //!    of `J` lies at
@@ -197,6 +198,8 @@ pub struct ShellStats {
     pub resplit: usize,
     /// Boundary 2-2 flips of the offset tube's triangles before the sweep.
     pub surface_flips: usize,
+    /// Moves of the offset tube's vertices along it before the sweep.
+    pub surface_slides: usize,
     /// Largest `rho kappa` of the offset tube.
     pub rho_kappa: f64,
     /// The radius ratio used (the asked one, or lower where the tail's turns need it).
@@ -220,7 +223,7 @@ pub fn add_shell(
 ) -> Result<(TetMesh, ShellStats), MeshError> {
     let r = d.filament_radius;
     let j_top = layers;
-    let (flipped, surface_flips) = flip_offset_surface(outer, d)?;
+    let (flipped, surface_flips, surface_slides) = flip_offset_surface(outer, offset, d)?;
     let outer = &flipped;
     // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02).
     let swept = |f: &crate::mesh::BoundaryFace| f.marker == markers::TAIL;
@@ -378,6 +381,7 @@ pub fn add_shell(
         closed_split,
         resplit,
         surface_flips,
+        surface_slides,
         triangles: faces.len(),
         tets: shell_tets,
         rho_kappa: offset.rho_kappa,
@@ -434,9 +438,14 @@ const SWEEP_TARGET: f64 = 20.0;
 /// triangles of 178.5 degrees, elements of 1.2). A flip is made when it raises the worse
 /// [`sweep_score`] of the pair by a degree or more and both new elements are positively oriented
 /// with a quality ([`crate::flips::quality`]) at least the smaller of the old ones' and 1 (8 and
-/// 165 degrees); the new edge `cd` is straight. Passes until none is made (at most 8). Returns the
-/// mesh (renumbered) and the number of flips.
-fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain) -> Result<(TetMesh, usize), MeshError> {
+/// 165 degrees); the new edge `cd` is straight. Passes until none is made (at most 8); then the
+/// vertices slide along the tube ([`slide_on_offset_tube`]). Returns the mesh (renumbered), the
+/// number of flips and the number of slides.
+fn flip_offset_surface(
+    outer: &TetMesh,
+    offset: &OffsetTube,
+    d: &SwimmerDomain,
+) -> Result<(TetMesh, usize, usize), MeshError> {
     let mut points = outer.points.clone();
     let mut tets = outer.tets.clone();
     let r = d.filament_radius;
@@ -453,7 +462,7 @@ fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain) -> Result<(TetMesh, u
             others.push((key, f.marker));
         }
     }
-    // Rays of the swept vertices (they do not move), and their feet on the filament.
+    // Rays of the swept vertices (the flips do not move them), and their feet on the filament.
     let mut ray_of: HashMap<u32, Ray> = HashMap::new();
     for key in &swept {
         for &v in key {
@@ -591,9 +600,149 @@ fn flip_offset_surface(outer: &TetMesh, d: &SwimmerDomain) -> Result<(TetMesh, u
             break;
         }
     }
+    let slid = slide_on_offset_tube(&mut points, &tets, &star, &mid, &swept, &mut ray_of, offset, d);
     let mut triangles = others;
     triangles.extend(swept.iter().map(|&k| (k, markers::TAIL)));
-    Ok((TetMesh::from_quadratic_unchecked(points, tets, &triangles)?, flips))
+    Ok((TetMesh::from_quadratic_unchecked(points, tets, &triangles)?, flips, slid))
+}
+
+/// Slide the offset tube's vertices along it where that raises the worst [`sweep_score`] of their
+/// triangles: a pattern search in the tangent plane (8 directions, steps of 0.3, 0.15 and 0.075
+/// of the shortest edge), each trial projected back onto the tube, accepted if it raises the
+/// vertex's worst triangle by half a degree and keeps its elements' [`crate::flips::quality`] at
+/// least the smaller of the old worst and 1. The rear plane's vertices stay (the crease). The
+/// moved vertex's edges get their mid-nodes back: on the tube for swept edges, straight inside.
+/// Returns the number of moves.
+#[allow(clippy::too_many_arguments)]
+fn slide_on_offset_tube(
+    points: &mut [[f64; 3]],
+    tets: &[[u32; 10]],
+    star: &[Vec<u32>],
+    mid: &HashMap<(u32, u32), u32>,
+    swept: &BTreeSet<[u32; 3]>,
+    ray_of: &mut HashMap<u32, Ray>,
+    offset: &OffsetTube,
+    d: &SwimmerDomain,
+) -> usize {
+    let r = d.filament_radius;
+    let tube = &offset.domain;
+    let project = |p: [f64; 3]| {
+        let s = tube.closest_on_centre_line(p).0;
+        let c = tube.helix.point(s);
+        let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+        let n = dot(v, v).sqrt();
+        let rho = tube.tail_radius_at(s);
+        [0, 1, 2].map(|k| c[k] + rho * v[k] / n)
+    };
+    // The crease: the tube's circle on the rear plane, about the root.
+    let root = tube.helix.point(0.0);
+    let rho_0 = tube.tail_radius_at(0.0);
+    let on_crease = |p: [f64; 3]| {
+        let (y, z) = (p[1] - root[1], p[2] - root[2]);
+        let n = y.hypot(z);
+        [0.0, root[1] + rho_0 * y / n, root[2] + rho_0 * z / n]
+    };
+    let mut fan: BTreeMap<u32, Vec<[u32; 3]>> = BTreeMap::new();
+    for t in swept {
+        for &v in t {
+            fan.entry(v).or_default().push(*t);
+        }
+    }
+    let swept_edge: BTreeSet<(u32, u32)> =
+        swept.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[0], t[2])]).collect();
+    let score = |t: [u32; 3], points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>| {
+        let rays = t.map(|v| &ray_of[&v]);
+        sweep_score(t.map(|v| points[v as usize]), rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
+    };
+    let worst_tet = |v: u32, points: &[[f64; 3]]| {
+        star[v as usize]
+            .iter()
+            .map(|&t| crate::flips::quality([0, 1, 2, 3].map(|k| points[tets[t as usize][k] as usize])))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut moves = 0;
+    for _ in 0..3 {
+        let mut order: Vec<(f64, u32)> = fan
+            .iter()
+            .map(|(&v, ts)| (ts.iter().map(|&t| score(t, points, ray_of)).fold(f64::INFINITY, f64::min), v))
+            .filter(|x| x.0 < SWEEP_TARGET)
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut made = 0;
+        for (_, v) in order {
+            let ts = &fan[&v];
+            let here = points[v as usize];
+            let old_score = ts.iter().map(|&t| score(t, points, ray_of)).fold(f64::INFINITY, f64::min);
+            let floor = worst_tet(v, points).min(1.0);
+            let shortest = ts
+                .iter()
+                .flat_map(|t| t.iter().filter(|&&w| w != v).map(|&w| sub(points[w as usize], here)))
+                .map(|e| dot(e, e).sqrt())
+                .fold(f64::INFINITY, f64::min);
+            let crease = on_rear_plane(here);
+            let n = ray_of[&v].n;
+            let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+            let cross = |a: [f64; 3], b: [f64; 3]| {
+                [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+            };
+            let t1 = cross(n, helper);
+            let t1 = t1.map(|x| x / dot(t1, t1).sqrt());
+            let t2 = cross(n, t1);
+            let mut best = (old_score + 0.5, None);
+            for step in [0.3, 0.15, 0.075].map(|f| f * shortest) {
+                // On the crease, along it only (its ray lies in the plane: n x e_x is the tangent).
+                for k in 0..8 {
+                    if crease && k % 4 != 0 {
+                        continue;
+                    }
+                    let (sin, cos) = (std::f64::consts::FRAC_PI_4 * k as f64).sin_cos();
+                    let dir = if crease {
+                        cross(n, [1.0, 0.0, 0.0]).map(|x| x * cos)
+                    } else {
+                        [0, 1, 2].map(|i| cos * t1[i] + sin * t2[i])
+                    };
+                    let trial_point = [0, 1, 2].map(|i| here[i] + step * dir[i]);
+                    let q = if crease { on_crease(trial_point) } else { project(trial_point) };
+                    points[v as usize] = q;
+                    let ray = Ray::through(d, q);
+                    let old_ray = ray_of.insert(v, ray);
+                    let trial = ts.iter().map(|&t| score(t, points, ray_of)).fold(f64::INFINITY, f64::min);
+                    if trial > best.0 && worst_tet(v, points) >= floor {
+                        best = (trial, Some(q));
+                    }
+                    ray_of.insert(v, old_ray.unwrap());
+                    points[v as usize] = here;
+                }
+            }
+            if let (_, Some(q)) = best {
+                points[v as usize] = q;
+                ray_of.insert(v, Ray::through(d, q));
+                for &t in &star[v as usize] {
+                    let tv = tets[t as usize];
+                    for &(a, b) in &TET_EDGES {
+                        let (u, w) = (tv[a], tv[b]);
+                        if u != v && w != v {
+                            continue;
+                        }
+                        let key = (u.min(w), u.max(w));
+                        let (pu, pw) = (points[u as usize], points[w as usize]);
+                        let m = [0, 1, 2].map(|i| 0.5 * (pu[i] + pw[i]));
+                        points[mid[&key] as usize] = match swept_edge.contains(&key) {
+                            true if on_rear_plane(pu) && on_rear_plane(pw) => on_crease(m),
+                            true => project(m),
+                            false => m,
+                        };
+                    }
+                }
+                made += 1;
+            }
+        }
+        moves += made;
+        if made == 0 {
+            break;
+        }
+    }
+    moves
 }
 
 /// Prisms scoring below this ([`crate::flips::quality`] of their worst tetrahedron: 2 is 16
