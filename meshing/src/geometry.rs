@@ -144,6 +144,20 @@ impl SwimmerDomain {
         }
     }
 
+    /// The point of the helical tube (radius [`SwimmerDomain::tail_radius_at`]) nearest `p`:
+    /// radially from the closest centre-line point (`p` itself on the centre line).
+    pub fn project_on_helical_tube(&self, p: [f64; 3]) -> [f64; 3] {
+        let s = self.closest_on_centre_line(p).0;
+        let c = self.helix.point(s);
+        let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if n == 0.0 {
+            return p;
+        }
+        let rho = self.tail_radius_at(s);
+        [c[0] + rho * v[0] / n, c[1] + rho * v[1] / n, c[2] + rho * v[2] / n]
+    }
+
     /// The centre-line parameter `s` of the point of the tail's centre line closest to `p`, and
     /// that distance.
     pub fn closest_on_centre_line(&self, p: [f64; 3]) -> (f64, f64) {

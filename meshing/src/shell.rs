@@ -392,6 +392,12 @@ pub fn add_shell(
     Ok((mesh, stats))
 }
 
+/// [`sweep_score`] of the swept triangle `t` (vertex ids) with the vertices' rays.
+fn triangle_score(t: [u32; 3], points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>, r: f64) -> f64 {
+    let rays = t.map(|v| &ray_of[&v]);
+    sweep_score(t.map(|v| points[v as usize]), rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
+}
+
 /// A swept triangle's fitness for the sweep, in degrees: the smaller of its image's smallest angle
 /// on the filament (where the rays carry it, shrunk around the filament by the radius ratio) and
 /// the smallest angle between its plane and its vertices' rays (a prism over a triangle whose
@@ -469,10 +475,7 @@ fn flip_offset_surface(
             ray_of.entry(v).or_insert_with(|| Ray::through(d, points[v as usize]));
         }
     }
-    let score = |t: [u32; 3], points: &[[f64; 3]]| {
-        let rays = t.map(|v| &ray_of[&v]);
-        sweep_score(t.map(|v| points[v as usize]), rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
-    };
+    let score = |t: [u32; 3], points: &[[f64; 3]]| triangle_score(t, points, &ray_of, r);
     let mut star: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
     for (i, t) in tets.iter().enumerate() {
         for &v in &t[..4] {
@@ -626,14 +629,7 @@ fn slide_on_offset_tube(
 ) -> usize {
     let r = d.filament_radius;
     let tube = &offset.domain;
-    let project = |p: [f64; 3]| {
-        let s = tube.closest_on_centre_line(p).0;
-        let c = tube.helix.point(s);
-        let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-        let n = dot(v, v).sqrt();
-        let rho = tube.tail_radius_at(s);
-        [0, 1, 2].map(|k| c[k] + rho * v[k] / n)
-    };
+    let project = |p: [f64; 3]| tube.project_on_helical_tube(p);
     // The crease: the tube's circle on the rear plane, about the root.
     let root = tube.helix.point(0.0);
     let rho_0 = tube.tail_radius_at(0.0);
@@ -650,9 +646,8 @@ fn slide_on_offset_tube(
     }
     let swept_edge: BTreeSet<(u32, u32)> =
         swept.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[0], t[2])]).collect();
-    let score = |t: [u32; 3], points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>| {
-        let rays = t.map(|v| &ray_of[&v]);
-        sweep_score(t.map(|v| points[v as usize]), rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
+    let worst = |ts: &[[u32; 3]], points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>| {
+        ts.iter().map(|&t| triangle_score(t, points, ray_of, r)).fold(f64::INFINITY, f64::min)
     };
     let worst_tet = |v: u32, points: &[[f64; 3]]| {
         star[v as usize]
@@ -662,17 +657,14 @@ fn slide_on_offset_tube(
     };
     let mut moves = 0;
     for _ in 0..3 {
-        let mut order: Vec<(f64, u32)> = fan
-            .iter()
-            .map(|(&v, ts)| (ts.iter().map(|&t| score(t, points, ray_of)).fold(f64::INFINITY, f64::min), v))
-            .filter(|x| x.0 < SWEEP_TARGET)
-            .collect();
+        let mut order: Vec<(f64, u32)> =
+            fan.iter().map(|(&v, ts)| (worst(ts, points, ray_of), v)).filter(|x| x.0 < SWEEP_TARGET).collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut made = 0;
         for (_, v) in order {
             let ts = &fan[&v];
             let here = points[v as usize];
-            let old_score = ts.iter().map(|&t| score(t, points, ray_of)).fold(f64::INFINITY, f64::min);
+            let old_score = worst(ts, points, ray_of);
             let floor = worst_tet(v, points).min(1.0);
             let shortest = ts
                 .iter()
@@ -682,12 +674,9 @@ fn slide_on_offset_tube(
             let crease = on_rear_plane(here);
             let n = ray_of[&v].n;
             let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-            let cross = |a: [f64; 3], b: [f64; 3]| {
-                [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-            };
-            let t1 = cross(n, helper);
+            let t1 = crate::mesh::cross(n, helper);
             let t1 = t1.map(|x| x / dot(t1, t1).sqrt());
-            let t2 = cross(n, t1);
+            let t2 = crate::mesh::cross(n, t1);
             let mut best = (old_score + 0.5, None);
             for step in [0.3, 0.15, 0.075].map(|f| f * shortest) {
                 // On the crease, along it only (its ray lies in the plane: n x e_x is the tangent).
@@ -697,7 +686,7 @@ fn slide_on_offset_tube(
                     }
                     let (sin, cos) = (std::f64::consts::FRAC_PI_4 * k as f64).sin_cos();
                     let dir = if crease {
-                        cross(n, [1.0, 0.0, 0.0]).map(|x| x * cos)
+                        crate::mesh::cross(n, [1.0, 0.0, 0.0]).map(|x| x * cos)
                     } else {
                         [0, 1, 2].map(|i| cos * t1[i] + sin * t2[i])
                     };
@@ -706,7 +695,7 @@ fn slide_on_offset_tube(
                     points[v as usize] = q;
                     let ray = Ray::through(d, q);
                     let old_ray = ray_of.insert(v, ray);
-                    let trial = ts.iter().map(|&t| score(t, points, ray_of)).fold(f64::INFINITY, f64::min);
+                    let trial = worst(ts, points, ray_of);
                     if trial > best.0 && worst_tet(v, points) >= floor {
                         best = (trial, Some(q));
                     }

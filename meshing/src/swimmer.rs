@@ -313,11 +313,7 @@ impl Surfaces<'_> {
             Surface::Nose => radial(p, [d.cylinder_length, 0.0, 0.0], None, d.body_radius),
             Surface::FrontFace => [d.cylinder_length, p[1], p[2]],
             Surface::Tail => match d.tail {
-                TailShape::Helical => {
-                    let s = d.closest_on_centre_line(p).0;
-                    let c = d.helix.point(s);
-                    radial(p, [c[0], c[1], c[2]], None, d.tail_radius_at(s))
-                }
+                TailShape::Helical => d.project_on_helical_tube(p),
                 TailShape::Straight => radial(p, [0.0; 3], Some(0), d.filament_radius),
                 TailShape::Sheared => {
                     let c = d.helix.point(-p[0].clamp(-d.helix.length(), 0.0));
@@ -627,12 +623,10 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
 
     // The grid ends at the inlet and outlet, so the carving sees an infinite channel: the ends
     // stay grid planes and the wall's rims are cut exactly.
-    let phi = |p: [f64; 3]| {
-        (p[1].hypot(p[2] - d.offset) - d.channel_radius).max(-d.body_distance(p)).max(-d.tail_distance(p))
-    };
     // The shell's offset tube meets the rear face at a crease: behind the face, the fluid is
     // that outside the tube alone (`carving::PlaneSide`).
     let phi_tail = |p: [f64; 3]| (p[1].hypot(p[2] - d.offset) - d.channel_radius).max(-d.tail_distance(p));
+    let phi = |p: [f64; 3]| phi_tail(p).max(-d.body_distance(p));
     let side = d.root_taper.is_some().then_some(PlaneSide {
         plane: FeaturePlane { axis: 0, value: 0.0 },
         below: true,
