@@ -602,7 +602,7 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
         "straightened_edges": r.straightened_edges, "closed_tets_split": r.closed_split, "seconds": r.seconds,
         "shell": r.shell.map(|s| serde_json::json!({
             "ratio": s.ratio, "triangles": s.triangles, "tets": s.tets, "max_rho_kappa": s.rho_kappa,
-            "resplit_prisms": s.resplit, "surface_flips": s.surface_flips, "surface_slides": s.surface_slides, "rim_gap": s.rim_gap,
+            "resplit_prisms": s.resplit, "surface_flips": s.surface_flips, "surface_slides": s.surface_slides, "filament_slides": s.filament_slides, "rim_gap": s.rim_gap,
         })),
     })
 }
@@ -650,8 +650,8 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
     }
     if let Some(shell) = r.shell {
         s += &format!(
-            "\ntail shell (experimental): radius ratio {:.2}, {} offset-tube triangles swept into {} tetrahedra ({} surface flips and {} slides before, {} prisms split otherwise than by the minimum-index rule), largest rho kappa {:.2}, rim {:.1e} from the rear face",
-            shell.ratio, shell.triangles, shell.tets, shell.surface_flips, shell.surface_slides, shell.resplit, shell.rho_kappa, shell.rim_gap
+            "\ntail shell (experimental): radius ratio {:.2}, {} offset-tube triangles swept into {} tetrahedra ({} surface flips and {} slides before, {} prisms split otherwise than by the minimum-index rule, {} filament slides after), largest rho kappa {:.2}, rim {:.1e} from the rear face",
+            shell.ratio, shell.triangles, shell.tets, shell.surface_flips, shell.surface_slides, shell.resplit, shell.filament_slides, shell.rho_kappa, shell.rim_gap
         );
     }
     s

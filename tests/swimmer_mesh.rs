@@ -128,6 +128,7 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
     for (set, robot, phase) in [
         ("channel1-center", "A1", 0.0),
+        ("channel1-center", "A6", 0.0),
         ("channel1-center", "B3", 0.0),
         ("channel1-center", "D3", 0.0),
         ("channel1-experiment", "D6", 0.0),
@@ -150,12 +151,13 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
             isotropic.quality.tets
         );
         assert_eq!(shell.rim_gap, 0.0, "{label}: the shell stops short of the rear face");
-        // 2026-12-17: A1 9.0-163.1 degrees (3.3-175.0 with the collar), D3 8.0-162.9, D6 9.0-161.8
-        // (7.85-165.4 before the offset tube's vertices slid along it).
-        if robot != "B3" {
-            assert!(misses.is_empty(), "{label}: {misses:?}");
+        // 2026-12-17 (evening): A6 9.11-162.9 degrees and B3 9.06-160.3 once the filament's vertices slide
+        // after the sweep (6.95 and 7.55 before; B3 8.51 with the collar), D6 9.0-161.8 (7.85-165.4
+        // before the offset tube's vertices slid along it).
+        assert!(misses.is_empty(), "{label}: {misses:?}");
+        if robot == "A6" {
+            assert!(shell.filament_slides > 0, "{label}: the filament's slides made no move");
         }
-        assert!(misses.iter().all(|m| m.contains("dihedral")), "{label}: {misses:?}");
         // The filament's vertices lie on the tube of radius 0.05 about the centre line.
         let d = domain(&c);
         let mut worst: f64 = 0.0;

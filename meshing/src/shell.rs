@@ -200,6 +200,9 @@ pub struct ShellStats {
     pub surface_flips: usize,
     /// Moves of the offset tube's vertices along it before the sweep.
     pub surface_slides: usize,
+    /// Moves of the filament's vertices along it after the sweep (by the swimmer mesher, for the
+    /// elements its quality pass left below the targets).
+    pub filament_slides: usize,
     /// Largest `rho kappa` of the offset tube.
     pub rho_kappa: f64,
     /// The radius ratio used (the asked one, or lower where the tail's turns need it).
@@ -382,6 +385,7 @@ pub fn add_shell(
         resplit,
         surface_flips,
         surface_slides,
+        filament_slides: 0,
         triangles: faces.len(),
         tets: shell_tets,
         rho_kappa: offset.rho_kappa,

@@ -17,7 +17,9 @@
 
 use rayon::prelude::*;
 
-use crate::mesh::{dihedral_range, jacobian_ratio, TetMesh};
+use std::collections::HashSet;
+
+use crate::mesh::{dihedral_range, jacobian_ratio, Marker, TetMesh};
 use crate::p2::TET_EDGES;
 
 /// What the improvement did.
@@ -161,12 +163,18 @@ fn colour_classes(m: &TetMesh, verts: &[u32], star: &[Vec<u32>]) -> Vec<Vec<u32>
 struct Patch {
     /// Nodes of each element of the star, and its curved flag.
     tets: Vec<([[f64; 3]; 10], bool)>,
-    /// Per element: the slot of the vertex, and (mid-node slot, other end's slot) of its edges.
-    slots: Vec<(usize, Vec<(usize, usize)>)>,
+    /// Per element: the slot of the vertex, and its edges.
+    slots: Vec<(usize, Vec<StarEdge>)>,
 }
 
+/// An edge of a star's vertex in one element: the mid-node's slot, the other end's slot, and
+/// whether the edge lies on the surface the vertex slides on.
+type StarEdge = (usize, usize, bool);
+
 impl Patch {
-    fn new(m: &TetMesh, v: u32, star: &[u32]) -> Self {
+    /// The star of `v`; `on_surface(a, b)` says which of its edges lie on the surface it slides
+    /// on (none for an interior vertex).
+    fn new(m: &TetMesh, v: u32, star: &[u32], on_surface: impl Fn(u32, u32) -> bool) -> Self {
         let mut tets = Vec::with_capacity(star.len());
         let mut slots = Vec::with_capacity(star.len());
         for &t in star {
@@ -176,8 +184,8 @@ impl Patch {
                 .iter()
                 .enumerate()
                 .filter_map(|(k, &(a, b))| match (a == j, b == j) {
-                    (true, _) => Some((4 + k, b)),
-                    (_, true) => Some((4 + k, a)),
+                    (true, _) => Some((4 + k, b, on_surface(v, tet[b]))),
+                    (_, true) => Some((4 + k, a, on_surface(v, tet[a]))),
                     _ => None,
                 })
                 .collect();
@@ -187,19 +195,49 @@ impl Patch {
         Patch { tets, slots }
     }
 
-    /// Put the vertex at `p` (its edges' mid-nodes at the midpoints).
-    fn set(&mut self, p: [f64; 3]) {
+    /// Put the vertex at `p`, its edges' mid-nodes at the midpoints, `project`ed onto the
+    /// surface for the surface's edges.
+    fn set(&mut self, p: [f64; 3], project: &impl Fn([f64; 3]) -> [f64; 3]) {
         for ((x, _), (j, edges)) in self.tets.iter_mut().zip(&self.slots) {
             x[*j] = p;
-            for &(mid, other) in edges {
+            for &(mid, other, on_surface) in edges {
                 let q = x[other];
-                x[mid] = [0, 1, 2].map(|i| 0.5 * (p[i] + q[i]));
+                let m = [0, 1, 2].map(|i| 0.5 * (p[i] + q[i]));
+                x[mid] = if on_surface { project(m) } else { m };
             }
         }
     }
 
     fn score(&self, measure: AngleMeasure) -> f64 {
         self.tets.iter().map(|(x, c)| score_of(x, *c, measure)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Each element's floor for [`Patch::score_beating`]: a move may not trade a straight
+    /// element's shape for a curved neighbour's Jacobian, so no element's angle score may drop
+    /// below the smaller of its current one and 9 degrees.
+    fn floor(&self, measure: AngleMeasure) -> Vec<f64> {
+        self.tets.iter().map(|(x, _)| angle_score_of(x, measure).min(9.0)).collect()
+    }
+
+    /// The star's score at its current position if every element keeps its `floor` and the score
+    /// beats `best`, decided without the curved Jacobians (the expensive part) wherever an angle
+    /// already fails.
+    fn score_beating(&self, floor: &[f64], measure: AngleMeasure, best: f64) -> Option<f64> {
+        let mut s = f64::INFINITY;
+        for ((x, _), &f) in self.tets.iter().zip(floor) {
+            let a = angle_score_of(x, measure);
+            if a < f {
+                return None;
+            }
+            s = s.min(a);
+        }
+        for (x, _) in self.tets.iter().filter(|(_, curved)| *curved) {
+            if s <= best {
+                return None;
+            }
+            s = s.min(50.0 * jacobian_ratio(x));
+        }
+        (s > best).then_some(s)
     }
 }
 
@@ -220,7 +258,7 @@ fn place(m: &mut TetMesh, v: u32, p: [f64; 3], star: &[u32]) {
 /// Pattern search for a better position of `v`: `None` if it stays.
 fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Option<[f64; 3]> {
     let start = m.points[v as usize];
-    let mut patch = Patch::new(m, v, star);
+    let mut patch = Patch::new(m, v, star, |_, _| false);
     let mut best = (patch.score(measure), start);
     let mut neighbours: Vec<u32> = star.iter().flat_map(|&t| m.tets[t as usize][..4].to_vec()).collect();
     neighbours.sort_unstable();
@@ -243,32 +281,15 @@ fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Op
         })
         .sum::<f64>()
         / neighbours.len() as f64;
-    // A move may not trade a straight element's shape for a curved neighbour's Jacobian: no
-    // element's angle score may drop below the smaller of its current one and 9 degrees.
-    let floor: Vec<f64> = patch.tets.iter().map(|(x, _)| angle_score_of(x, measure).min(9.0)).collect();
-    // Accepts `p` if every element keeps its floor and the star's score beats the best, which is
-    // decided without the curved Jacobians (the expensive part) wherever an angle already fails.
+    let floor = patch.floor(measure);
     let mut try_at = |p: [f64; 3], best: &mut (f64, [f64; 3])| {
-        patch.set(p);
-        let mut s = f64::INFINITY;
-        for ((x, _), &f) in patch.tets.iter().zip(&floor) {
-            let a = angle_score_of(x, measure);
-            if a < f {
-                return false;
+        patch.set(p, &|q| q);
+        match patch.score_beating(&floor, measure, best.0) {
+            Some(s) => {
+                *best = (s, p);
+                true
             }
-            s = s.min(a);
-        }
-        for (x, _) in patch.tets.iter().filter(|(_, curved)| *curved) {
-            if s <= best.0 {
-                return false;
-            }
-            s = s.min(50.0 * jacobian_ratio(x));
-        }
-        if s > best.0 {
-            *best = (s, p);
-            true
-        } else {
-            false
+            None => false,
         }
     };
     for f in [1.0, 0.5, 0.25] {
@@ -284,6 +305,173 @@ fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Op
                 let mut p = here;
                 p[d] += sgn * step;
                 improved |= try_at(p, &mut best);
+            }
+        }
+        if improved {
+            step *= 1.2;
+        } else {
+            step *= 0.5;
+        }
+        if step < 1e-4 * mean {
+            break;
+        }
+    }
+    (best.1 != start).then_some(best.1)
+}
+
+/// A smooth part of the boundary on which vertices may slide ([`slide_on_surface`]): the
+/// marker of its faces, the vertices that may move (a predicate on the position, checked at the
+/// start and at every trial: away from the surface's edges and from where its projection changes
+/// form), and the projection onto it.
+pub struct SlidingSurface<'a> {
+    pub marker: Marker,
+    pub movable: &'a (dyn Fn([f64; 3]) -> bool + Sync),
+    pub project: &'a (dyn Fn([f64; 3]) -> [f64; 3] + Sync),
+}
+
+/// Move the vertices of `surface` that belong to elements scoring below `target` (degrees) along
+/// the surface, `passes` times: the same pattern search and acceptance as for the interior
+/// vertices, in the surface's tangent plane (8 directions) with each trial projected onto it, the
+/// mid-nodes of the vertex's surface edges projected too (the geometry stays exact; only where
+/// its vertices sit on it changes). A vertex on a face of another marker (a crease) stays.
+///
+/// Why: where every vertex of a poor element lies on the boundary, or its free vertices are
+/// pinned by their other elements, interior smoothing cannot reach it (the tail shell's flat
+/// triangles on the filament, docs/meshing.md).
+pub fn slide_on_surface(
+    m: &mut TetMesh,
+    surface: &SlidingSurface,
+    target: f64,
+    passes: usize,
+    measure: AngleMeasure,
+) -> SmoothStats {
+    let nv = m.n_vertices;
+    // 0: interior, 1: on the surface only, 2: on another marker's face.
+    let mut class = vec![0u8; nv];
+    let mut surface_edges: HashSet<(u32, u32)> = HashSet::new();
+    let mut normal = vec![[0.0; 3]; nv];
+    for f in &m.faces {
+        let g = m.face_global_nodes(f);
+        let on = f.marker == surface.marker;
+        for &v in &g[..3] {
+            class[v as usize] = if on && class[v as usize] != 2 { 1 } else { 2 };
+        }
+        if on {
+            for (a, b) in [(g[0], g[1]), (g[1], g[2]), (g[0], g[2])] {
+                surface_edges.insert((a.min(b), a.max(b)));
+            }
+            // Area-weighted normal (its sign is irrelevant: only the tangent plane is used).
+            let [a, b, c] = [g[0], g[1], g[2]].map(|v| m.points[v as usize]);
+            let n = crate::mesh::cross([0, 1, 2].map(|i| b[i] - a[i]), [0, 1, 2].map(|i| c[i] - a[i]));
+            for &v in &g[..3] {
+                let w = &mut normal[v as usize];
+                let sign = if w[0] * n[0] + w[1] * n[1] + w[2] * n[2] < 0.0 { -1.0 } else { 1.0 };
+                for i in 0..3 {
+                    w[i] += sign * n[i];
+                }
+            }
+        }
+    }
+    let on_surface = |a: u32, b: u32| surface_edges.contains(&(a.min(b), a.max(b)));
+    let mut star: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    for (i, t) in m.tets.iter().enumerate() {
+        for &v in &t[..4] {
+            star[v as usize].push(i as u32);
+        }
+    }
+    let find_bad = |m: &TetMesh| -> Vec<usize> {
+        (0..m.tets.len())
+            .into_par_iter()
+            .filter(|&t| scores_below(&m.tet_points(t), m.curved[t], measure, target))
+            .collect()
+    };
+    let mut stats = SmoothStats::default();
+    let mut bad = find_bad(m);
+    stats.bad_before = bad.len();
+    for pass in 0..passes {
+        if pass > 0 {
+            bad = find_bad(m);
+        }
+        let mut verts: Vec<u32> = bad.iter().flat_map(|&t| m.tets[t][..4].to_vec()).collect();
+        verts.sort_unstable();
+        verts.dedup();
+        verts.retain(|&v| class[v as usize] == 1 && (surface.movable)(m.points[v as usize]));
+        if verts.is_empty() {
+            break;
+        }
+        for class in colour_classes(m, &verts, &star) {
+            let moves: Vec<(u32, [f64; 3])> = class
+                .par_iter()
+                .filter_map(|&v| {
+                    let patch = Patch::new(m, v, &star[v as usize], on_surface);
+                    best_surface_position(m, v, patch, normal[v as usize], surface, measure).map(|p| (v, p))
+                })
+                .collect();
+            for (v, p) in moves {
+                m.points[v as usize] = p;
+                for &t in &star[v as usize] {
+                    let t = m.tets[t as usize];
+                    for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+                        if t[a] == v || t[b] == v {
+                            let (pa, pb) = (m.points[t[a] as usize], m.points[t[b] as usize]);
+                            let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+                            m.points[t[4 + k] as usize] =
+                                if on_surface(t[a], t[b]) { (surface.project)(mid) } else { mid };
+                        }
+                    }
+                }
+                stats.moves += 1;
+            }
+        }
+    }
+    m.update_curved();
+    stats.bad_after = find_bad(m).len();
+    stats
+}
+
+/// [`best_position`] on a surface: a pattern search in the tangent plane (normal `normal`, 8
+/// directions), each trial projected onto the surface; `None` if the vertex stays.
+fn best_surface_position(
+    m: &TetMesh,
+    v: u32,
+    mut patch: Patch,
+    normal: [f64; 3],
+    surface: &SlidingSurface,
+    measure: AngleMeasure,
+) -> Option<[f64; 3]> {
+    let start = m.points[v as usize];
+    let length = |w: [f64; 3]| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    let n = normal.map(|x| x / length(normal));
+    let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let t1 = crate::mesh::cross(n, helper);
+    let t1 = t1.map(|x| x / length(t1));
+    let t2 = crate::mesh::cross(n, t1);
+    let mut best = (patch.score(measure), start);
+    let floor = patch.floor(measure);
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (x, _) in &patch.tets {
+        for q in &x[..4] {
+            if *q != start {
+                sum += length([0, 1, 2].map(|i| q[i] - start[i]));
+                count += 1;
+            }
+        }
+    }
+    let mean = sum / count.max(1) as f64;
+    let mut step = 0.25 * mean;
+    for _ in 0..12 {
+        let here = best.1;
+        let mut improved = false;
+        for k in 0..8 {
+            let (sin, cos) = (std::f64::consts::FRAC_PI_4 * k as f64).sin_cos();
+            let p = (surface.project)([0, 1, 2].map(|i| here[i] + step * (cos * t1[i] + sin * t2[i])));
+            if !(surface.movable)(p) {
+                continue;
+            }
+            patch.set(p, &surface.project);
+            if let Some(s) = patch.score_beating(&floor, measure, best.0) {
+                best = (s, p);
+                improved = true;
             }
         }
         if improved {
@@ -397,4 +585,93 @@ pub fn spread_curvature(m: &mut TetMesh, layers: usize, iterations: usize) -> us
     }
     m.update_curved();
     moved
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::markers;
+    use crate::structured::spherical_shell;
+
+    fn on_sphere(p: [f64; 3]) -> [f64; 3] {
+        let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        p.map(|x| x / n)
+    }
+
+    fn worst(m: &TetMesh) -> f64 {
+        (0..m.tets.len()).map(|t| score(m, t, AngleMeasure::TargetBounds)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Nodes of the faces marked `marker`, by their distance from the unit sphere.
+    fn farthest_off_sphere(m: &TetMesh, marker: Marker) -> f64 {
+        m.faces
+            .iter()
+            .filter(|f| f.marker == marker)
+            .flat_map(|f| m.face_global_nodes(f))
+            .map(|v| {
+                let p = m.points[v as usize];
+                ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 1.0).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// One layer of elements between two spheres: every vertex is on the boundary, so a sphere
+    /// vertex pushed along the sphere towards a neighbour leaves flat elements that only a slide
+    /// on the sphere can repair.
+    #[test]
+    fn a_vertex_pushed_along_a_sphere_slides_back_and_stays_on_it() {
+        let mut m = spherical_shell(1.0, 1.3, 6, 1).expect("shell mesh");
+        let before = worst(&m);
+        // A sphere vertex with a neighbour on the sphere: pushed 85 % of the way to it.
+        let (v, w) = m
+            .faces
+            .iter()
+            .filter(|f| f.marker == markers::BODY)
+            .map(|f| m.face_global_nodes(f))
+            .map(|g| (g[0], g[1]))
+            .min()
+            .expect("sphere faces");
+        let (pv, pw) = (m.points[v as usize], m.points[w as usize]);
+        let pushed = on_sphere([0, 1, 2].map(|i| pv[i] + 0.85 * (pw[i] - pv[i])));
+        let body_edges: HashSet<(u32, u32)> = m
+            .faces
+            .iter()
+            .filter(|f| f.marker == markers::BODY)
+            .flat_map(|f| {
+                let g = m.face_global_nodes(f);
+                [(g[0], g[1]), (g[1], g[2]), (g[0], g[2])].map(|(a, b)| (a.min(b), a.max(b)))
+            })
+            .collect();
+        m.points[v as usize] = pushed;
+        for t in 0..m.tets.len() {
+            let q = m.tets[t];
+            for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+                if q[a] == v || q[b] == v {
+                    let (pa, pb) = (m.points[q[a] as usize], m.points[q[b] as usize]);
+                    let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+                    let key = (q[a].min(q[b]), q[a].max(q[b]));
+                    m.points[q[4 + k] as usize] = if body_edges.contains(&key) { on_sphere(mid) } else { mid };
+                }
+            }
+        }
+        m.update_curved();
+        let pushed_score = worst(&m);
+        assert!(pushed_score < 0.5 * before, "the push made no poor element: {pushed_score} against {before}");
+        // Interior smoothing has nothing to move here.
+        let interior = improve(&mut m, 10.0, 4, AngleMeasure::TargetBounds);
+        assert_eq!(interior.moves, 0);
+        // A surface that may not move is left alone.
+        let (stay, project) = (|_: [f64; 3]| false, on_sphere);
+        let pinned = SlidingSurface { marker: markers::BODY, movable: &stay, project: &project };
+        assert_eq!(slide_on_surface(&mut m, &pinned, 10.0, 4, AngleMeasure::TargetBounds).moves, 0);
+        let free = |_: [f64; 3]| true;
+        let surface = SlidingSurface { marker: markers::BODY, movable: &free, project: &project };
+        let stats = slide_on_surface(&mut m, &surface, 10.0, 4, AngleMeasure::TargetBounds);
+        let after = worst(&m);
+        eprintln!("worst score {before:.2} -> pushed {pushed_score:.2} -> slid {after:.2} ({} moves)", stats.moves);
+        assert!(stats.moves > 0);
+        assert!(after > 0.95 * before, "the slide left {after} against {before} before the push");
+        assert!(farthest_off_sphere(&m, markers::BODY) < 1e-12, "a sphere node left the sphere");
+        assert!(m.check_jacobians().is_ok() && m.check_topology().is_ok());
+    }
 }

@@ -472,6 +472,25 @@ fn polish_shell(mesh: &mut TetMesh, parts: &mut CarvedParts) {
     parts.flips.bad_after = f.bad_after;
 }
 
+/// Slide the filament's vertices of the elements the shell's polish left below the targets
+/// along the helical tube ([`crate::smoothing::slide_on_surface`]; away from the root's crease
+/// and the tip's cap, two filament radii either side), then let the interior follow. Returns the
+/// number of filament moves.
+fn slide_on_filament(mesh: &mut TetMesh, d: &SwimmerDomain, parts: &mut CarvedParts) -> usize {
+    let (r, l) = (d.filament_radius, d.helix.length());
+    let movable = |p: [f64; 3]| {
+        let s = d.closest_on_centre_line(p).0;
+        s > 2.0 * r && s < l - 2.0 * r
+    };
+    let project = |p: [f64; 3]| d.project_on_helical_tube(p);
+    let surface = crate::smoothing::SlidingSurface { marker: markers::TAIL, movable: &movable, project: &project };
+    let slid = crate::smoothing::slide_on_surface(mesh, &surface, 10.0, 4, AngleMeasure::TargetBounds);
+    let s = improve(mesh, 10.0, 2, AngleMeasure::TargetBounds);
+    parts.smoothing.moves += s.moves;
+    parts.smoothing.bad_after = s.bad_after;
+    slid.moves
+}
+
 /// Mesh the fluid domain of `d` with the given sizes.
 pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, MeshReport), MeshError> {
     sizes.check()?;
@@ -484,8 +503,9 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             let offset = crate::shell::offset_tube(d, shell)?;
             let outer_sizes = MeshSizes { tail: (sizes.tail * offset.ratio).min(sizes.far), shell: None, ..*sizes };
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
-            let (mut mesh, stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
+            let (mut mesh, mut stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
             polish_shell(&mut mesh, &mut parts);
+            stats.filament_slides = slide_on_filament(&mut mesh, d, &mut parts);
             parts.straightened += straighten_inverted(&mut mesh);
             parts.closed_split += stats.closed_split;
             (mesh, parts, Some(stats))
