@@ -520,6 +520,10 @@ pub struct MeshSettings {
     /// Prism layers of the shell (with `shell_ratio`).
     #[serde(default = "d_shell_layers")]
     pub shell_layers: usize,
+    /// The shell's offset tube's element size over `shell_ratio` times the tail size (with
+    /// `shell_ratio`; [`meshing::shell::Shell::size`]).
+    #[serde(default = "d_shell_size")]
+    pub shell_size: f64,
 }
 
 /// Allowed range of `mesh.shell_ratio` (experimental; only 3 is measured, docs/meshing.md). Below
@@ -529,6 +533,9 @@ pub struct MeshSettings {
 pub const SHELL_RATIO_RANGE: (f64, f64) = (2.0, 3.5);
 /// Allowed range of `mesh.shell_layers`.
 pub const SHELL_LAYERS_RANGE: (usize, usize) = (1, 6);
+/// Allowed range of `mesh.shell_size` (1 and 1.15 are measured; at 1.3 the standard D6 shell has
+/// elements of 4.55 degrees, docs/meshing.md).
+pub const SHELL_SIZE_RANGE: (f64, f64) = (0.8, 1.3);
 
 /// Allowed ranges of the explicit mesh sizes `(field, lowest, highest)`. The lower ends keep a
 /// mistyped size from asking for more memory than a workstation has (B3: 121k tetrahedra and
@@ -571,7 +578,11 @@ impl MeshSettings {
         s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
         s.grading = self.grading.unwrap_or(s.grading);
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
-        s.shell = self.shell_ratio.map(|ratio| meshing::shell::Shell { ratio, layers: self.shell_layers });
+        s.shell = self.shell_ratio.map(|ratio| meshing::shell::Shell {
+            ratio,
+            layers: self.shell_layers,
+            size: self.shell_size,
+        });
         s
     }
 }
@@ -580,6 +591,9 @@ fn d_rim_fillet() -> f64 {
 }
 fn d_shell_layers() -> usize {
     2
+}
+fn d_shell_size() -> f64 {
+    1.0
 }
 fn d_preset() -> MeshPreset {
     MeshPreset::Standard
@@ -601,6 +615,7 @@ impl Default for MeshSettings {
             far_aspect: None,
             shell_ratio: None,
             shell_layers: d_shell_layers(),
+            shell_size: d_shell_size(),
         }
     }
 }
@@ -890,6 +905,11 @@ impl Case {
         let (lo, hi) = SHELL_LAYERS_RANGE;
         if !(lo..=hi).contains(&self.mesh.shell_layers) {
             return Err(CaseError::range("mesh.shell_layers", self.mesh.shell_layers, format!("{lo} to {hi}")));
+        }
+        let (lo, hi) = SHELL_SIZE_RANGE;
+        let v = self.mesh.shell_size;
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(CaseError::range("mesh.shell_size", v, format!("{lo} to {hi}")));
         }
 
         // Body, wall and far sizes do not depend on the tail form.

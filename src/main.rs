@@ -614,6 +614,7 @@ fn sizes_json(z: &meshing::swimmer::MeshSizes) -> serde_json::Value {
     if let Some(shell) = z.shell {
         v["shell_ratio"] = shell.ratio.into();
         v["shell_layers"] = shell.layers.into();
+        v["shell_size"] = shell.size.into();
     }
     v
 }

@@ -158,11 +158,15 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
     let none = Case::from_toml_str(&with(""), "min").unwrap().mesh.sizes(helical);
     assert_eq!(none.shell, None, "no shell unless asked for");
     let c = Case::from_toml_str(&with("shell_ratio = 2.5\nshell_layers = 4"), "min").unwrap();
-    assert_eq!(c.mesh.sizes(helical).shell, Some(meshing::shell::Shell { ratio: 2.5, layers: 4 }));
+    assert_eq!(c.mesh.sizes(helical).shell, Some(meshing::shell::Shell { ratio: 2.5, layers: 4, size: 1.0 }));
+    let c = Case::from_toml_str(&with("shell_ratio = 3\nshell_size = 1.15"), "min").unwrap();
+    assert_eq!(c.mesh.sizes(helical).shell, Some(meshing::shell::Shell { ratio: 3.0, layers: 2, size: 1.15 }));
     for (section, field, range) in [
         ("shell_ratio = 1.2", "mesh.shell_ratio", "2 to 3.5"),
         ("shell_ratio = 5", "mesh.shell_ratio", "2 to 3.5"),
         ("shell_ratio = 3\nshell_layers = 0", "mesh.shell_layers", "1 to 6"),
+        ("shell_ratio = 3\nshell_size = 2", "mesh.shell_size", "0.8 to 1.3"),
+        ("shell_ratio = 3\nshell_size = nan", "mesh.shell_size", "0.8 to 1.3"),
         ("shell_ratio = 3\ntail_form = \"straight\"", "mesh.shell_ratio", "helical tube"),
     ] {
         assert_range_error(&with(section), field, range);

@@ -8,10 +8,10 @@
 //! the radii.
 //!
 //! Status: **experimental**, opt-in with `mesh.shell_ratio`. It meshes every thesis robot
-//! validly, with fewer elements (2 layers: 75.6k-144k at the standard preset, against 105k-204k)
-//! and every area within the targets, and 49 of the 55 case files within the 8-165 degree
-//! targets (A6 and B3 keep one or two elements of 6.95 and 7.55); six are still above 120k, and
-//! the solver's refinement needs more steps on it (docs/meshing.md, "The tail shell", has the
+//! validly, with fewer elements (2 layers: 75.6k-144k at the standard preset, against 105k-204k;
+//! six above 120k, two with [`Shell::size`] 1.15) and every area within the targets, and all 55
+//! case files within the 8-165 degree targets at the standard preset (37 at the coarse one); the
+//! solver's refinement needs more steps on it (docs/meshing.md, "The tail shell", has the
 //! measurements and the causes).
 //!
 //! Construction:
@@ -46,7 +46,9 @@
 //!    P2 elements follow the smooth map, the filament's nodes lie exactly on it and the outer
 //!    layer matches the offset mesh node for node.
 //! 5. The swimmer mesher then runs its smoothing and flips once more over the whole mesh
-//!    (`swimmer::polish_shell`).
+//!    (`swimmer::polish_shell`), and slides the filament's vertices of the elements still below
+//!    the targets along the tube (`swimmer::slide_on_filament`,
+//!    [`crate::smoothing::slide_on_surface`]).
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
@@ -72,6 +74,14 @@ pub struct Shell {
     pub ratio: f64,
     /// Prism layers between the filament and the offset tube.
     pub layers: usize,
+    /// The offset tube's tail size over `R h_tail`, `R` the radius ratio used (1: the default).
+    /// At 1 the offset tube has more edges around than the isotropic mesh's filament at
+    /// `h_tail` (2026-12-17, standard preset: 11.5-13.0 against 10.6-11.2 on A6, B3, B6 centred
+    /// and off the axis, C6, D3, D6; the cause is not isolated, the bisection's discrete sizes are
+    /// a candidate); at 1.15, 10.5-11.9, and 2 instead of 6 of the 55 case files above 120k
+    /// tetrahedra, but more elements outside the angle targets at the coarse preset
+    /// (docs/meshing.md, "The tail shell").
+    pub size: f64,
 }
 
 /// Samples of the centre line's curvature radius along it: [`CURVATURE_SAMPLES`] intervals of
@@ -1022,7 +1032,8 @@ mod tests {
         // B3 and D3: the root radius follows the root ramp's curvature radius (0.225 and 0.11).
         for (b, lambda, root) in [(0.2, 1.6, 0.6 * 0.225), (0.4, 1.6, 0.6 * 0.1125)] {
             let d = domain(b, lambda, TailShape::Helical);
-            let OffsetTube { domain: o, ratio, rho_kappa } = offset_tube(&d, Shell { ratio: 3.0, layers: 3 }).unwrap();
+            let OffsetTube { domain: o, ratio, rho_kappa } =
+                offset_tube(&d, Shell { ratio: 3.0, layers: 3, size: 1.0 }).unwrap();
             assert_eq!(ratio, 3.0);
             assert!(rho_kappa <= MAX_RHO_KAPPA + 1e-9, "rho kappa {rho_kappa}");
             let t = o.root_taper.unwrap();
@@ -1032,12 +1043,14 @@ mod tests {
         // D6's turns (curvature radius 0.44) take a ratio of 3; B6's (0.2 x 0.8 waves) need a
         // smaller one, which is what they get.
         let d6 = domain(0.4, 0.8, TailShape::Helical);
-        assert_eq!(offset_tube(&d6, Shell { ratio: 3.0, layers: 3 }).unwrap().ratio, 3.0);
+        assert_eq!(offset_tube(&d6, Shell { ratio: 3.0, layers: 3, size: 1.0 }).unwrap().ratio, 3.0);
         let OffsetTube { ratio, rho_kappa, .. } =
-            offset_tube(&domain(0.2, 0.8, TailShape::Helical), Shell { ratio: 3.0, layers: 3 }).unwrap();
+            offset_tube(&domain(0.2, 0.8, TailShape::Helical), Shell { ratio: 3.0, layers: 3, size: 1.0 }).unwrap();
         assert!((MIN_RATIO..3.0).contains(&ratio) && rho_kappa <= MAX_RHO_KAPPA + 1e-9, "{ratio} {rho_kappa}");
         assert!(rho_kappa > 0.95 * MAX_RHO_KAPPA, "lowered no further than needed: {rho_kappa}");
         // Only the helical tube has a shell.
-        assert!(offset_tube(&domain(0.2, 1.6, TailShape::Straight), Shell { ratio: 3.0, layers: 3 }).is_err());
+        assert!(
+            offset_tube(&domain(0.2, 1.6, TailShape::Straight), Shell { ratio: 3.0, layers: 3, size: 1.0 }).is_err()
+        );
     }
 }

@@ -80,14 +80,37 @@ fn score_of(x: &[[f64; 3]; 10], curved: bool, measure: AngleMeasure) -> f64 {
 
 /// Move interior vertices of elements scoring below `target` (degrees), `passes` times.
 pub fn improve(m: &mut TetMesh, target: f64, passes: usize, measure: AngleMeasure) -> SmoothStats {
-    let nv = m.n_vertices;
-    let mut boundary = vec![false; nv];
+    let mut boundary = vec![false; m.n_vertices];
     for f in &m.faces {
         for &v in &m.face_global_nodes(f)[..3] {
             boundary[v as usize] = true;
         }
     }
-    let mut star: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    relocate(
+        m,
+        target,
+        passes,
+        measure,
+        |_, v| !boundary[v as usize],
+        |m, v, star| best_position(m, v, star, measure),
+        |m, v, p, star| place(m, v, p, star, |_, _| false, |q| q),
+    )
+}
+
+/// The passes of [`improve`] and [`slide_on_surface`]: the vertices of the elements scoring below
+/// `target` that `movable` admits go to the position `best` finds for them (`None`: they stay),
+/// written by `put`. Vertices sharing no element do not see each other's moves: each colour class
+/// of a greedy colouring (in vertex order, so deterministic) is relocated in parallel.
+fn relocate(
+    m: &mut TetMesh,
+    target: f64,
+    passes: usize,
+    measure: AngleMeasure,
+    movable: impl Fn(&TetMesh, u32) -> bool,
+    best: impl Fn(&TetMesh, u32, &[u32]) -> Option<[f64; 3]> + Sync,
+    put: impl Fn(&mut TetMesh, u32, [f64; 3], &[u32]),
+) -> SmoothStats {
+    let mut star: Vec<Vec<u32>> = vec![Vec::new(); m.n_vertices];
     for (i, t) in m.tets.iter().enumerate() {
         for &v in &t[..4] {
             star[v as usize].push(i as u32);
@@ -112,22 +135,19 @@ pub fn improve(m: &mut TetMesh, target: f64, passes: usize, measure: AngleMeasur
         let mut verts: Vec<u32> = bad.iter().flat_map(|&t| m.tets[t][..4].to_vec()).collect();
         verts.sort_unstable();
         verts.dedup();
-        verts.retain(|&v| !boundary[v as usize]);
-        // Vertices sharing no element do not see each other's moves: relocate each colour class
-        // of a greedy colouring (in vertex order, so deterministic) in parallel.
+        verts.retain(|&v| movable(m, v));
         for class in colour_classes(m, &verts, &star) {
-            let moves: Vec<(u32, [f64; 3])> = class
-                .par_iter()
-                .filter_map(|&v| best_position(m, v, &star[v as usize], measure).map(|p| (v, p)))
-                .collect();
+            let moves: Vec<(u32, [f64; 3])> =
+                class.par_iter().filter_map(|&v| best(m, v, &star[v as usize]).map(|p| (v, p))).collect();
             for (v, p) in moves {
-                place(m, v, p, &star[v as usize]);
+                put(m, v, p, &star[v as usize]);
                 stats.moves += 1;
             }
         }
     }
-    // Moves put the mid-nodes of a vertex's edges at their midpoints, which can straighten an
-    // element whose interior mid-nodes `spread_curvature` had bent: keep the flags true.
+    // Moves put the mid-nodes of a vertex's interior edges at their midpoints, which can
+    // straighten an element whose interior mid-nodes `spread_curvature` had bent: keep the flags
+    // true.
     m.update_curved();
     stats.bad_after = find_bad(m).len();
     stats
@@ -241,15 +261,24 @@ impl Patch {
     }
 }
 
-/// Put vertex `v` at `p`, with the mid-nodes of its edges at the midpoints.
-fn place(m: &mut TetMesh, v: u32, p: [f64; 3], star: &[u32]) {
+/// Put vertex `v` at `p`, with the mid-nodes of its edges at the midpoints, `project`ed for the
+/// edges `on_surface`.
+fn place(
+    m: &mut TetMesh,
+    v: u32,
+    p: [f64; 3],
+    star: &[u32],
+    on_surface: impl Fn(u32, u32) -> bool,
+    project: impl Fn([f64; 3]) -> [f64; 3],
+) {
     m.points[v as usize] = p;
     for &t in star {
         let t = m.tets[t as usize];
         for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
             if t[a] == v || t[b] == v {
                 let (pa, pb) = (m.points[t[a] as usize], m.points[t[b] as usize]);
-                m.points[t[4 + k] as usize] = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+                let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
+                m.points[t[4 + k] as usize] = if on_surface(t[a], t[b]) { project(mid) } else { mid };
             }
         }
     }
@@ -296,15 +325,31 @@ fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Op
         let p = [0, 1, 2].map(|i| start[i] + f * (centroid[i] - start[i]));
         try_at(p, &mut best);
     }
+    let axes = (0..3).flat_map(|d| [1.0, -1.0].map(|sgn| std::array::from_fn(|i| if i == d { sgn } else { 0.0 })));
+    let directions: Vec<[f64; 3]> = axes.collect();
+    pattern_search(&mut best, mean, &directions, Some, try_at);
+    (best.1 != start).then_some(best.1)
+}
+
+/// The pattern search of both relocations: from the best point so far, a trial at `step` along
+/// each of `directions` (`map`ped, onto a surface; `None` drops it), `try_at` deciding and
+/// recording; the step grows by 1.2 after a round that improved and halves after one that did
+/// not, from a quarter of `mean` (the vertex's mean edge length), 12 rounds at most or until
+/// it falls below `1e-4 mean`.
+fn pattern_search(
+    best: &mut (f64, [f64; 3]),
+    mean: f64,
+    directions: &[[f64; 3]],
+    map: impl Fn([f64; 3]) -> Option<[f64; 3]>,
+    mut try_at: impl FnMut([f64; 3], &mut (f64, [f64; 3])) -> bool,
+) {
     let mut step = 0.25 * mean;
     for _ in 0..12 {
         let here = best.1;
         let mut improved = false;
-        for d in 0..3 {
-            for sgn in [1.0, -1.0] {
-                let mut p = here;
-                p[d] += sgn * step;
-                improved |= try_at(p, &mut best);
+        for dir in directions {
+            if let Some(p) = map([0, 1, 2].map(|i| here[i] + step * dir[i])) {
+                improved |= try_at(p, best);
             }
         }
         if improved {
@@ -316,7 +361,6 @@ fn best_position(m: &TetMesh, v: u32, star: &[u32], measure: AngleMeasure) -> Op
             break;
         }
     }
-    (best.1 != start).then_some(best.1)
 }
 
 /// A smooth part of the boundary on which vertices may slide ([`slide_on_surface`]): the
@@ -373,60 +417,18 @@ pub fn slide_on_surface(
         }
     }
     let on_surface = |a: u32, b: u32| surface_edges.contains(&(a.min(b), a.max(b)));
-    let mut star: Vec<Vec<u32>> = vec![Vec::new(); nv];
-    for (i, t) in m.tets.iter().enumerate() {
-        for &v in &t[..4] {
-            star[v as usize].push(i as u32);
-        }
-    }
-    let find_bad = |m: &TetMesh| -> Vec<usize> {
-        (0..m.tets.len())
-            .into_par_iter()
-            .filter(|&t| scores_below(&m.tet_points(t), m.curved[t], measure, target))
-            .collect()
-    };
-    let mut stats = SmoothStats::default();
-    let mut bad = find_bad(m);
-    stats.bad_before = bad.len();
-    for pass in 0..passes {
-        if pass > 0 {
-            bad = find_bad(m);
-        }
-        let mut verts: Vec<u32> = bad.iter().flat_map(|&t| m.tets[t][..4].to_vec()).collect();
-        verts.sort_unstable();
-        verts.dedup();
-        verts.retain(|&v| class[v as usize] == 1 && (surface.movable)(m.points[v as usize]));
-        if verts.is_empty() {
-            break;
-        }
-        for class in colour_classes(m, &verts, &star) {
-            let moves: Vec<(u32, [f64; 3])> = class
-                .par_iter()
-                .filter_map(|&v| {
-                    let patch = Patch::new(m, v, &star[v as usize], on_surface);
-                    best_surface_position(m, v, patch, normal[v as usize], surface, measure).map(|p| (v, p))
-                })
-                .collect();
-            for (v, p) in moves {
-                m.points[v as usize] = p;
-                for &t in &star[v as usize] {
-                    let t = m.tets[t as usize];
-                    for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
-                        if t[a] == v || t[b] == v {
-                            let (pa, pb) = (m.points[t[a] as usize], m.points[t[b] as usize]);
-                            let mid = [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]));
-                            m.points[t[4 + k] as usize] =
-                                if on_surface(t[a], t[b]) { (surface.project)(mid) } else { mid };
-                        }
-                    }
-                }
-                stats.moves += 1;
-            }
-        }
-    }
-    m.update_curved();
-    stats.bad_after = find_bad(m).len();
-    stats
+    relocate(
+        m,
+        target,
+        passes,
+        measure,
+        |m, v| class[v as usize] == 1 && (surface.movable)(m.points[v as usize]),
+        |m, v, star| {
+            let patch = Patch::new(m, v, star, on_surface);
+            best_surface_position(m, v, patch, normal[v as usize], surface, measure)
+        },
+        |m, v, p, star| place(m, v, p, star, on_surface, surface.project),
+    )
 }
 
 /// [`best_position`] on a surface: a pattern search in the tangent plane (normal `normal`, 8
@@ -458,31 +460,23 @@ fn best_surface_position(
         }
     }
     let mean = sum / count.max(1) as f64;
-    let mut step = 0.25 * mean;
-    for _ in 0..12 {
-        let here = best.1;
-        let mut improved = false;
-        for k in 0..8 {
+    let directions: Vec<[f64; 3]> = (0..8)
+        .map(|k| {
             let (sin, cos) = (std::f64::consts::FRAC_PI_4 * k as f64).sin_cos();
-            let p = (surface.project)([0, 1, 2].map(|i| here[i] + step * (cos * t1[i] + sin * t2[i])));
-            if !(surface.movable)(p) {
-                continue;
+            [0, 1, 2].map(|i| cos * t1[i] + sin * t2[i])
+        })
+        .collect();
+    let onto = |q: [f64; 3]| Some((surface.project)(q)).filter(|&p| (surface.movable)(p));
+    pattern_search(&mut best, mean, &directions, onto, |p, best| {
+        patch.set(p, &surface.project);
+        match patch.score_beating(&floor, measure, best.0) {
+            Some(s) => {
+                *best = (s, p);
+                true
             }
-            patch.set(p, &surface.project);
-            if let Some(s) = patch.score_beating(&floor, measure, best.0) {
-                best = (s, p);
-                improved = true;
-            }
+            None => false,
         }
-        if improved {
-            step *= 1.2;
-        } else {
-            step *= 0.5;
-        }
-        if step < 1e-4 * mean {
-            break;
-        }
-    }
+    });
     (best.1 != start).then_some(best.1)
 }
 

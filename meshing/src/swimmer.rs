@@ -497,11 +497,12 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     let t0 = Instant::now();
     let (mesh, parts, shell) = match sizes.shell {
         Some(shell) if d.tail == TailShape::Helical => {
-            // The carved mesh outside the offset tube, at the tail size scaled by the radii (the
-            // same number of edges around); the root keeps the filament's size, where the offset
-            // tube meets the rear face.
+            // The carved mesh outside the offset tube, at the tail size scaled by the radii (about
+            // the same number of edges around) and by the shell's size factor; the root keeps the
+            // filament's size, where the offset tube meets the rear face.
             let offset = crate::shell::offset_tube(d, shell)?;
-            let outer_sizes = MeshSizes { tail: (sizes.tail * offset.ratio).min(sizes.far), shell: None, ..*sizes };
+            let outer_tail = sizes.tail * offset.ratio * shell.size;
+            let outer_sizes = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes };
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
             let (mut mesh, mut stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
             polish_shell(&mut mesh, &mut parts);
