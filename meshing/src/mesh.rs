@@ -142,6 +142,14 @@ pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
+/// Two unit vectors spanning the plane normal to the unit vector `n`: `t1 = n x h / |n x h|`
+/// with `h` the x axis (the y axis where `n` is near the x axis), and `t2 = n x t1`.
+pub(crate) fn tangent_basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let t1 = cross(n, helper);
+    let t1 = t1.map(|x| x / dot(t1, t1).sqrt());
+    (t1, cross(n, t1))
+}
 fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }

@@ -124,9 +124,14 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
     if d.tail != TailShape::Helical {
         return Err(MeshError::Parameter("the tail shell needs the helical tube".into()));
     }
-    if !(shell.ratio > 1.0 && shell.ratio.is_finite() && shell.layers >= 1) {
+    if !(shell.ratio > 1.0
+        && shell.ratio.is_finite()
+        && shell.layers >= 1
+        && shell.size > 0.0
+        && shell.size.is_finite())
+    {
         return Err(MeshError::Parameter(format!(
-            "the tail shell needs a radius ratio > 1 and at least one layer (got {shell:?})"
+            "the tail shell needs a radius ratio > 1, at least one layer and a positive size factor (got {shell:?})"
         )));
     }
     let width = match d.helix.envelope() {
@@ -687,10 +692,7 @@ fn slide_on_offset_tube(
                 .fold(f64::INFINITY, f64::min);
             let crease = on_rear_plane(here);
             let n = ray_of[&v].n;
-            let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-            let t1 = crate::mesh::cross(n, helper);
-            let t1 = t1.map(|x| x / dot(t1, t1).sqrt());
-            let t2 = crate::mesh::cross(n, t1);
+            let (t1, t2) = crate::mesh::tangent_basis(n);
             let mut best = (old_score + 0.5, None);
             for step in [0.3, 0.15, 0.075].map(|f| f * shortest) {
                 // On the crease, along it only (its ray lies in the plane: n x e_x is the tangent).
@@ -1052,5 +1054,9 @@ mod tests {
         assert!(
             offset_tube(&domain(0.2, 1.6, TailShape::Straight), Shell { ratio: 3.0, layers: 3, size: 1.0 }).is_err()
         );
+        // Nor a size factor that is not positive.
+        let b3 = domain(0.2, 1.6, TailShape::Helical);
+        assert!(offset_tube(&b3, Shell { ratio: 3.0, layers: 2, size: 0.0 }).is_err());
+        assert!(offset_tube(&b3, Shell { ratio: 3.0, layers: 2, size: f64::NAN }).is_err());
     }
 }

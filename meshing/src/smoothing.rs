@@ -12,8 +12,9 @@
 //! Jacobian determinant. Every interior vertex (not on a boundary face) of an element scoring
 //! below the target is moved, by a deterministic pattern search starting with the centroid of its
 //! neighbours, to the position maximising the smallest score of its star; the mid-edge nodes of
-//! its (interior) edges follow as midpoints. Boundary vertices never move, so the geometry is
-//! untouched.
+//! its (interior) edges follow as midpoints. Boundary vertices never move there, so the geometry
+//! is untouched; [`slide_on_surface`] moves them along a smooth part of the boundary instead, every
+//! trial and the moved vertex's surface mid-nodes projected onto it, so the geometry stays exact.
 
 use rayon::prelude::*;
 
@@ -443,11 +444,7 @@ fn best_surface_position(
 ) -> Option<[f64; 3]> {
     let start = m.points[v as usize];
     let length = |w: [f64; 3]| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-    let n = normal.map(|x| x / length(normal));
-    let helper = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-    let t1 = crate::mesh::cross(n, helper);
-    let t1 = t1.map(|x| x / length(t1));
-    let t2 = crate::mesh::cross(n, t1);
+    let (t1, t2) = crate::mesh::tangent_basis(normal.map(|x| x / length(normal)));
     let mut best = (patch.score(measure), start);
     let floor = patch.floor(measure);
     let (mut sum, mut count) = (0.0, 0usize);
