@@ -70,8 +70,9 @@ fn file_misses(case: &Case, missed: Vec<String>, misses: &mut Vec<String>, repor
 fn representative() -> Vec<(String, Case)> {
     let mut out = Vec::new();
     for (set, robot) in [("channel1-center", "A1"), ("channel1-center", "B3"), ("channel1-experiment", "D6")] {
-        // The standard preset, for which the targets are claimed (at the coarse one A2 off
-        // the axis misses the tail-area target, -0.51 %, and A1 moved off the axis does: -0.61 %).
+        // The standard preset, for which the targets are claimed (at the coarse one the 55
+        // case files meet them too since the fourteenth session, A2 off the axis at -0.45 %, but A1
+        // moved off the axis, which is no case file, misses the tail area: -0.57 %).
         let mut c = load(set, robot);
         c.mesh.preset = MeshPreset::Standard;
         out.push((format!("{robot} center"), c.clone()));

@@ -740,7 +740,11 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     // Last resort where a face is too curved for its element: straighten that element's
     // boundary mid-nodes (counted in the report; the face is then a chord, not the surface).
     // Done before the topological pass too, so that the straightened elements can take part.
+    let area_before = debug.then(|| mesh.area(markers::TAIL));
     let mut straightened = straighten_inverted(&mut mesh);
+    if let Some(a) = area_before {
+        eprintln!("pulled {straightened} mid-nodes: tail area {a:.6} -> {:.6}", mesh.area(markers::TAIL));
+    }
     // What smoothing leaves are interior elements whose vertices are badly joined, not badly
     // placed: re-join them, then let the vertices settle into the new connectivity, now measuring
     // the angles against the 8..165 degree target so that a move cannot buy a small-angle gain
@@ -791,14 +795,26 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
 
 /// Curved Jacobian ratio below which an element counts as (nearly) inverted.
 const INVERTED_RATIO: f64 = 0.05;
-/// Ratio an element pulled towards its chords must reach.
-const PULLED_RATIO: f64 = 0.1;
+/// Ratio an element pulled towards its chords must reach: `16 / 50`, where its Jacobian term
+/// (`50 J`) of the quality score no longer holds it below the smoothing's target of 16. Pulled
+/// only to 0.1, the elements were the mesh's worst, and the smoothing and flips after the first
+/// pull traded angles for them (C3 and B6 at the standard preset: 166 degrees; docs/meshing.md,
+/// "Pulled by bisection").
+const PULLED_RATIO: f64 = 0.32;
+/// Bisections of the pull factor: the last step is `1/256` of the way to the chord.
+const PULL_BISECTIONS: usize = 8;
 
 /// Pull the mid-nodes of each element whose curved Jacobian ratio is below [`INVERTED_RATIO`]
-/// towards their chords, `m = c + f (m0 - c)` with `c` the chord's midpoint, `m0` the node's
-/// position and `f = 1/2, 1/4, ...` until the element's ratio reaches [`PULLED_RATIO`] (onto the
-/// chord, `f = 0`, below `f = 1/128`); repeated, as a shared node moved can push a neighbour
-/// below. Returns the number of mid-nodes moved.
+/// towards their chords, `m = c + f (m0 - c)` with `c` the chord's midpoint and `m0` the node's
+/// position, by the largest `f` that [`PULL_BISECTIONS`] bisections of `[0, 1]` find with the
+/// element's ratio at least [`PULLED_RATIO`] (`f = 0`, the chords, if none); repeated, as a
+/// shared node moved can push a neighbour below. Returns the number of mid-nodes moved.
+///
+/// Why a bisection (fourteenth session; until then `f = 1/2, 1/4, ...` and the first that
+/// passed): the ratio climbs steeply as the nodes leave `f = 1`, so the halving overshot. The
+/// elements of A2's coarse mesh off the axis reached ratios of 0.19-1.0 at `f = 1/2`, and their
+/// pulls cost 2.8e-3 of the tail area (-2.3e-3 before them, -5.1e-3 after, over issue 3's 5e-3);
+/// with the bisection they cost 2.2e-3 (-4.5e-3 after).
 ///
 /// Why not straight onto the chord at once (until the eighth session): a boundary edge is shared
 /// by two boundary faces, and putting it on its chord for one element leaves the neighbouring
@@ -822,18 +838,23 @@ fn straighten_inverted(mesh: &mut TetMesh) -> usize {
                 let (pa, pb) = (mesh.points[tet[a] as usize], mesh.points[tet[b] as usize]);
                 [0, 1, 2].map(|i| 0.5 * (pa[i] + pb[i]))
             });
-            let mut f = 0.5;
-            loop {
-                let f_now = if f < 1.0 / 128.0 { 0.0 } else { f };
+            let pull = |mesh: &mut TetMesh, f: f64| {
                 for k in 0..6 {
-                    mesh.points[tet[4 + k] as usize] =
-                        [0, 1, 2].map(|i| chord[k][i] + f_now * (start[k][i] - chord[k][i]));
+                    mesh.points[tet[4 + k] as usize] = [0, 1, 2].map(|i| chord[k][i] + f * (start[k][i] - chord[k][i]));
                 }
-                if f_now == 0.0 || crate::mesh::jacobian_ratio(&mesh.tet_points(t)) >= PULLED_RATIO {
-                    break;
+            };
+            // `valid` is always a factor that passed (or the chords, which are straight).
+            let (mut valid, mut invalid) = (0.0, 1.0);
+            for _ in 0..PULL_BISECTIONS {
+                let f = 0.5 * (valid + invalid);
+                pull(mesh, f);
+                if crate::mesh::jacobian_ratio(&mesh.tet_points(t)) >= PULLED_RATIO {
+                    valid = f;
+                } else {
+                    invalid = f;
                 }
-                f *= 0.5;
             }
+            pull(mesh, valid);
             moved.extend((0..6).filter(|&k| start[k] != chord[k]).map(|k| tet[4 + k]));
         }
         mesh.update_curved();
@@ -875,6 +896,43 @@ mod tests {
         let mid = d.mid_x();
         let (x_in, x_out) = (mid - 25.0, mid + 25.0);
         (x_axis(&d, &sizes, x_in, x_out, -d.helix.length()), x_in, x_out)
+    }
+
+    /// One flat tetrahedron whose base face bulges towards its apex by `bulge`: the base edges'
+    /// mid-nodes are lifted, the other edges straight.
+    fn bulged_tet(bulge: f64) -> TetMesh {
+        let points = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, 0.1]];
+        let base = |p: [f64; 3]| p[2] == 0.0;
+        TetMesh::from_linear_unchecked(
+            points,
+            vec![[0, 1, 2, 3]],
+            |v| if v.iter().all(|&p| base(p)) { markers::TAIL } else { markers::WALL },
+            |_, mid, ends| if ends.iter().all(|&p| base(p)) { [mid[0], mid[1], bulge] } else { mid },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn an_inverted_element_is_pulled_only_as_far_as_its_ratio_needs() {
+        const BULGE: f64 = 0.038;
+        let mut m = bulged_tet(BULGE);
+        let lifted: Vec<usize> = (4..10).map(|k| m.tets[0][k] as usize).filter(|&n| m.points[n][2] == BULGE).collect();
+        assert_eq!(lifted.len(), 3);
+        assert!(m.jacobian_ratios(0) < INVERTED_RATIO, "the test needs an inverted element: {}", m.jacobian_ratios(0));
+        // The largest fraction of the bulge that keeps the ratio at PULLED_RATIO, scanned
+        // independently of the bisection.
+        let ratio_at = |f: f64| bulged_tet(BULGE * f).jacobian_ratios(0);
+        let largest = (0..=4096).map(|i| 1.0 - i as f64 / 4096.0).find(|&f| ratio_at(f) >= PULLED_RATIO).unwrap();
+        assert!(largest > 0.6, "halving would overshoot here: {largest}");
+        assert_eq!(straighten_inverted(&mut m), 3);
+        let kept = m.points[lifted[0]][2] / BULGE;
+        println!("kept {kept} of the bulge, {largest} possible");
+        assert!(lifted.iter().all(|&n| (m.points[n][2] / BULGE - kept).abs() < 1e-12));
+        assert!(m.jacobian_ratios(0) >= PULLED_RATIO);
+        assert!(
+            kept <= largest + 1e-12 && kept > largest - 1.0 / 128.0,
+            "kept {kept} of the bulge, {largest} possible"
+        );
     }
 
     #[test]
