@@ -23,6 +23,10 @@ use std::collections::HashSet;
 use crate::mesh::{dihedral_range, jacobian_ratio, Marker, TetMesh};
 use crate::p2::TET_EDGES;
 
+/// Weight of the smallest curved Jacobian ratio in the score, `q = min(angles, 50 J_min)`: a
+/// ratio of 0.2 counts as a 10-degree angle.
+pub(crate) const JACOBIAN_WEIGHT: f64 = 50.0;
+
 /// What the improvement did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SmoothStats {
@@ -67,13 +71,13 @@ pub fn score(m: &TetMesh, t: usize, measure: AngleMeasure) -> f64 {
 /// Whether `score_of(x, curved, measure) < target`, computing the curved Jacobian only when the
 /// angles alone do not decide it.
 fn scores_below(x: &[[f64; 3]; 10], curved: bool, measure: AngleMeasure, target: f64) -> bool {
-    angle_score_of(x, measure) < target || (curved && 50.0 * jacobian_ratio(x) < target)
+    angle_score_of(x, measure) < target || (curved && JACOBIAN_WEIGHT * jacobian_ratio(x) < target)
 }
 
 fn score_of(x: &[[f64; 3]; 10], curved: bool, measure: AngleMeasure) -> f64 {
     let q = angle_score_of(x, measure);
     if curved {
-        q.min(50.0 * jacobian_ratio(x))
+        q.min(JACOBIAN_WEIGHT * jacobian_ratio(x))
     } else {
         q
     }
@@ -256,7 +260,7 @@ impl Patch {
             if s <= best {
                 return None;
             }
-            s = s.min(50.0 * jacobian_ratio(x));
+            s = s.min(JACOBIAN_WEIGHT * jacobian_ratio(x));
         }
         (s > best).then_some(s)
     }

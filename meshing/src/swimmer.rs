@@ -733,7 +733,7 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     if debug {
         eprintln!("spread: {} flat", flat(&mesh));
     }
-    let mut smoothing = improve(&mut mesh, 16.0, 4, AngleMeasure::Symmetric);
+    let mut smoothing = improve(&mut mesh, SMOOTHING_TARGET, 4, AngleMeasure::Symmetric);
     if debug {
         eprintln!("improved: {} flat {:.2} s", flat(&mesh), t0.elapsed().as_secs_f64());
     }
@@ -793,14 +793,16 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     Ok((mesh, parts))
 }
 
+/// Score (degrees) below which the carved mesh's first smoothing moves an element's vertices.
+const SMOOTHING_TARGET: f64 = 16.0;
 /// Curved Jacobian ratio below which an element counts as (nearly) inverted.
 const INVERTED_RATIO: f64 = 0.05;
-/// Ratio an element pulled towards its chords must reach: `16 / 50`, where its Jacobian term
-/// (`50 J`) of the quality score no longer holds it below the smoothing's target of 16. Pulled
+/// Ratio an element pulled towards its chords must reach: `16 / 50 = 0.32`, where its Jacobian
+/// term (`50 J`) of the quality score no longer holds it below the smoothing's target. Pulled
 /// only to 0.1, the elements were the mesh's worst, and the smoothing and flips after the first
 /// pull traded angles for them (C3 and B6 at the standard preset: 166 degrees; docs/meshing.md,
 /// "Pulled by bisection").
-const PULLED_RATIO: f64 = 0.32;
+const PULLED_RATIO: f64 = SMOOTHING_TARGET / crate::smoothing::JACOBIAN_WEIGHT;
 /// Bisections of the pull factor: the last step is `1/256` of the way to the chord.
 const PULL_BISECTIONS: usize = 8;
 
