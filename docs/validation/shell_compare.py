@@ -1,11 +1,17 @@
-"""Compare a tail-shell sweep (FOLDER/results.jsonl) with the isotropic standard records.
+"""Compare a sweep (FOLDER/results.jsonl; made for the tail-shell sweeps) with the standard records.
 
     python3 docs/validation/shell_compare.py docs/validation/shell-2026-12-17
+    python3 docs/validation/shell_compare.py SWEEP -wave RECORDS_DIR
+
+The optional second argument is the records' suffix (`-wave`: the travelling-wave records), the
+third the folder holding `<set>-standard<suffix>.jsonl` (default: this script's folder), e.g. one
+written by `git show COMMIT:docs/validation/<set>-standard-wave.jsonl > DIR/...`.
 """
 import json, os, statistics, sys
 
 here = sys.argv[1]
-root = os.path.dirname(os.path.abspath(__file__))
+suffix = sys.argv[2] if len(sys.argv) > 2 else ''
+root = sys.argv[3] if len(sys.argv) > 3 else os.path.dirname(os.path.abspath(__file__))
 shell = {}
 for line in open(os.path.join(here, 'results.jsonl')):
     r = json.loads(line)
@@ -13,7 +19,7 @@ for line in open(os.path.join(here, 'results.jsonl')):
 rows=[]
 for s in ['channel1-center','channel2-center','channel1-offcenter']:
     rec={}
-    for l in open(os.path.join(root, f'{s}-standard.jsonl')):
+    for l in open(os.path.join(root, f'{s}-standard{suffix}.jsonl')):
         r=json.loads(l); rec[r['case']]=r
     for (ss, case), r in sorted(shell.items()):
         if ss != s:
