@@ -526,15 +526,18 @@ pub struct MeshSettings {
     pub shell_size: f64,
 }
 
-/// Allowed range of `mesh.shell_ratio` (experimental; only 3 is measured, docs/meshing.md). Below
+/// Allowed range of `mesh.shell_ratio` (experimental; 3 with 2 layers and 2 with one layer are
+/// measured, docs/meshing.md, "The tail shell"). Below
 /// 2 the shell saves little (B6, lowered to 2.04 by its turns: 143k -> 138k tetrahedra); beyond
 /// 3.5 the mesher would lower the ratio for most thesis tails anyway (`rho kappa <= 0.6`; B3 at
 /// 4 reaches 0.65).
 pub const SHELL_RATIO_RANGE: (f64, f64) = (2.0, 3.5);
 /// Allowed range of `mesh.shell_layers`.
 pub const SHELL_LAYERS_RANGE: (usize, usize) = (1, 6);
-/// Allowed range of `mesh.shell_size` (1 and 1.15 are measured; at 1.3 the standard D6 shell has
-/// elements of 4.55 degrees, docs/meshing.md).
+/// Allowed range of `mesh.shell_size` (with ratio 3, 1 and 1.15 are measured, and at 1.3 the
+/// standard D6 shell has elements of 4.55 degrees; with ratio 2 and one layer, 1 to 1.3,
+/// docs/meshing.md). Narrowed further by the tail size: `shell_size h_tail` at most
+/// [`meshing::shell::MAX_SIZE_OVER_RADIUS`] filament radii (1.21 at the coarse preset).
 pub const SHELL_SIZE_RANGE: (f64, f64) = (0.8, 1.3);
 
 /// Allowed ranges of the explicit mesh sizes `(field, lowest, highest)`. The lower ends keep a
@@ -914,6 +917,24 @@ impl Case {
 
         // Body, wall and far sizes do not depend on the tail form.
         let sizes = self.mesh.sizes(meshing::geometry::TailShape::Helical);
+        if self.mesh.shell_ratio.is_some() {
+            // The offset tube's elements over its radius, `shell_size h_tail / r`.
+            let most = meshing::shell::MAX_SIZE_OVER_RADIUS * self.tail.filament_radius / sizes.tail;
+            if self.mesh.shell_size > most {
+                return Err(CaseError::range(
+                    "mesh.shell_size",
+                    v,
+                    format!(
+                        "{lo} to {:.3} at the tail size {} (the shell's offset tube needs elements of at most {} times \
+                         its radius: shell_size x tail size <= {} x tail.filament_radius)",
+                        most.min(hi),
+                        sizes.tail,
+                        meshing::shell::MAX_SIZE_OVER_RADIUS,
+                        meshing::shell::MAX_SIZE_OVER_RADIUS
+                    ),
+                ));
+            }
+        }
         for (field, v) in
             [("mesh.tail_size", sizes.tail), ("mesh.body_size", sizes.body), ("mesh.wall_size", sizes.wall)]
         {

@@ -168,7 +168,23 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
         ("shell_ratio = 3\nshell_size = 2", "mesh.shell_size", "0.8 to 1.3"),
         ("shell_ratio = 3\nshell_size = nan", "mesh.shell_size", "0.8 to 1.3"),
         ("shell_ratio = 3\ntail_form = \"straight\"", "mesh.shell_ratio", "helical tube"),
+        // The offset tube's elements within twice its radius: at the coarse preset (tail size
+        // 0.0825) a size factor of 1.3 made 12 of the 55 case files' meshes fail (2026-12-18).
+        ("shell_ratio = 2\nshell_layers = 1\nshell_size = 1.3\npreset = \"coarse\"", "mesh.shell_size", "0.8 to 1.212"),
+        ("shell_ratio = 2\nshell_size = 1.05\ntail_size = 0.1", "mesh.shell_size", "0.8 to 1.000"),
     ] {
         assert_range_error(&with(section), field, range);
     }
+    // The same factor at the standard preset's tail size (0.055) is within it, and so is 1.15
+    // at the coarse one.
+    for section in ["shell_ratio = 2\nshell_size = 1.3", "shell_ratio = 2\nshell_size = 1.15\npreset = \"coarse\""] {
+        Case::from_toml_str(&with(section), "min").unwrap();
+    }
+    // The mesher refuses it too (a preset set after the case file was read).
+    let d = helisim::swimming::domain(&Case::from_toml_str(&with(""), "min").unwrap());
+    let shell = meshing::shell::Shell { ratio: 2.0, layers: 1, size: 1.3 };
+    let offset = meshing::shell::offset_tube(&d, shell).unwrap();
+    assert!(meshing::shell::offset_tube_size(&offset, shell, 0.055, d.filament_radius).is_ok());
+    let err = meshing::shell::offset_tube_size(&offset, shell, 0.0825, d.filament_radius).unwrap_err().to_string();
+    assert!(err.contains("1.212"), "{err}");
 }

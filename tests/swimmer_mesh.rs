@@ -113,7 +113,7 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }
 
-/// The experimental tail shell (`meshing::shell`, `mesh.shell_ratio`) at the standard preset:
+/// The experimental tail shell (`meshing::shell`, `mesh.shell_ratio`):
 /// valid and watertight, fewer elements than the isotropic mesh, every vertex of the filament
 /// exactly on the tube, volume and areas within the targets, the shell reaching the rear
 /// face all round (its rim on the face: the carving puts vertices on the offset tube's crease with
@@ -121,42 +121,58 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// the rim up to 0.043 short of the face), and no pressure left without an unknown velocity (at
 /// the root's rim a prism of three boundary rays has every node on the boundary: B3's coarse
 /// solve stopped at a residual of 3e-6 before they were split). The dihedral angle targets are
-/// asserted where they hold (A1, D3, D6 and B4; docs/meshing.md, "The tail shell", has all 55
-/// case files); on B3 (7.55 degrees at two elements along the tail) they are only printed.
+/// asserted on all six (docs/meshing.md, "The tail shell", has all 55 case files).
 /// B4 off the axis at the tail phase 270 degrees: a closed element split at its curved centre
 /// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
+///
+/// Two shells: the measured one of the twelfth session (ratio 3, 2 layers, at the standard
+/// preset), and one thin layer (ratio 2, 1 layer, size factor 1.15; fifteenth session) at the
+/// standard and the coarse presets, which keeps its prisms' proportions at the coarse preset
+/// where the first did not (53 and 55 of the 55 case files within the angles at the coarse and
+/// standard presets, against 37 and 55; A6's coarse mesh, 4.28 degrees, is the one robot here
+/// it misses, and is left out).
 #[test]
 fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
-    for (set, robot, phase) in [
+    let cases = [
         ("channel1-center", "A1", 0.0),
         ("channel1-center", "A6", 0.0),
         ("channel1-center", "B3", 0.0),
         ("channel1-center", "D3", 0.0),
         ("channel1-experiment", "D6", 0.0),
         ("channel1-offcenter", "B4", 270.0),
-    ] {
+    ];
+    let mut isotropic = std::collections::HashMap::new();
+    let shells =
+        [(MeshPreset::Standard, 3.0, 2, 1.0), (MeshPreset::Standard, 2.0, 1, 1.15), (MeshPreset::Coarse, 2.0, 1, 1.15)];
+    for ((set, robot, phase), (preset, ratio, layers, size)) in
+        shells.iter().flat_map(|&shell| cases.iter().map(move |&case| (case, shell)))
+    {
+        if robot == "A6" && preset == MeshPreset::Coarse {
+            continue;
+        }
         let mut c = load(set, robot);
-        c.mesh.preset = MeshPreset::Standard;
+        c.mesh.preset = preset;
         c.tail.phase_deg = phase;
-        let (_, isotropic) = mesh(&c);
-        c.mesh.shell_ratio = Some(3.0);
+        // The isotropic mesh of each robot and preset, once.
+        let isotropic_tets =
+            *isotropic.entry((set, robot, preset == MeshPreset::Coarse)).or_insert_with(|| mesh(&c).1.quality.tets);
+        c.mesh.shell_ratio = Some(ratio);
+        c.mesh.shell_layers = layers;
+        c.mesh.shell_size = size;
         let (m, r) = mesh(&c);
-        let label = format!("{robot} ({set}, phase {phase}) with a shell");
+        let label = format!(
+            "{robot} ({set}, phase {phase}, {preset:?}) with a shell of ratio {ratio}, {layers} layers, size {size}"
+        );
         let misses = check(&label, &m, &r);
         let shell = r.shell.expect("a shell was asked for");
         assert!(shell.tets > 0 && shell.rho_kappa <= meshing::shell::MAX_RHO_KAPPA + 1e-9);
-        assert!(
-            r.quality.tets < isotropic.quality.tets,
-            "{label}: {} tets, isotropic {}",
-            r.quality.tets,
-            isotropic.quality.tets
-        );
+        assert!(r.quality.tets < isotropic_tets, "{label}: {} tets, isotropic {isotropic_tets}", r.quality.tets);
         assert_eq!(shell.rim_gap, 0.0, "{label}: the shell stops short of the rear face");
         // 2026-12-17 (evening): A6 9.11-162.9 degrees and B3 9.06-160.3 once the filament's vertices slide
         // after the sweep (6.95 and 7.55 before; B3 8.51 with the collar), D6 9.0-161.8 (7.85-165.4
         // before the offset tube's vertices slid along it).
         assert!(misses.is_empty(), "{label}: {misses:?}");
-        if robot == "A6" {
+        if robot == "A6" && layers == 2 {
             assert!(shell.filament_slides > 0, "{label}: the filament's slides made no move");
         }
         // The filament's vertices lie on the tube of radius 0.05 about the centre line.

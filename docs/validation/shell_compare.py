@@ -34,3 +34,6 @@ for s,c,ot,nt,d in rows:
 for i,k in enumerate(['U*','Omega*','Q*']):
     v=[x[4][i] for x in rows]; print(k, f"{min(v)*100:+.2f}..{max(v)*100:+.2f} %, mean {statistics.mean(v)*100:+.2f} %")
 print(len(rows),'cases; tets', min(x[3] for x in rows), max(x[3] for x in rows), 'iso', min(x[2] for x in rows), max(x[2] for x in rows), 'shell over 120k', sum(x[3]>120000 for x in rows), 'iso over 120k', sum(x[2]>120000 for x in rows))
+steps = [n for r in shell.values() for n, _ in r.get('solves', [])]
+if steps:
+    print(f"refinement steps per solve {min(steps)}-{max(steps)}")

@@ -12,7 +12,9 @@
 //! six above 120k, two with [`Shell::size`] 1.15) and every area within the targets, and all 55
 //! case files within the 8-165 degree targets at the standard preset (37 at the coarse one); the
 //! solver's refinement needs more steps on it (docs/meshing.md, "The tail shell", has the
-//! measurements and the causes).
+//! measurements and the causes). One layer at ratio 2 (size factor 1.15) keeps its prisms' proportions at
+//! the coarse preset too: 55 and 53 of the 55 case files within the angles at the standard and
+//! coarse presets, four above 120k tetrahedra (docs/meshing.md, "One thin layer").
 //!
 //! Construction:
 //!
@@ -96,6 +98,33 @@ pub const CURVATURE_SAMPLES: usize = 2000;
 
 /// Smallest radius ratio the shell is made with; below, the centre line bends too much for it.
 pub const MIN_RATIO: f64 = 1.5;
+
+/// Largest element size of the offset tube over its radius, `S R h_tail / (R r) = S h_tail / r`
+/// (independent of the ratio). Measured (2026-12-18, all 55 case files, ratio 2 and 1 layer): at
+/// 1.9 (the coarse preset with [`Shell::size`] 1.15; ratio 3 as well) every mesh is valid; at
+/// 2.15 (coarse, 1.3) the offset tube's bisection level is 0.204, about 3 elements around it,
+/// and 12 of the 55 meshes fail with faces shared by three tetrahedra.
+pub const MAX_SIZE_OVER_RADIUS: f64 = 2.0;
+
+/// The offset tube's element size for the tail size `h_tail`, `S R h_tail` with the ratio used,
+/// or an error where it would exceed [`MAX_SIZE_OVER_RADIUS`] times the offset tube's radius.
+pub fn offset_tube_size(
+    offset: &OffsetTube,
+    shell: Shell,
+    h_tail: f64,
+    filament_radius: f64,
+) -> Result<f64, MeshError> {
+    let over_radius = shell.size * h_tail / filament_radius;
+    if over_radius > MAX_SIZE_OVER_RADIUS {
+        return Err(MeshError::Parameter(format!(
+            "the tail shell's offset tube would have elements of {:.3}, {over_radius:.2} times its radius \
+             (at most {MAX_SIZE_OVER_RADIUS}): lower the shell's size factor below {:.3} for the tail size {h_tail}",
+            shell.size * h_tail * offset.ratio,
+            MAX_SIZE_OVER_RADIUS * filament_radius / h_tail
+        )));
+    }
+    Ok(h_tail * offset.ratio * shell.size)
+}
 
 /// The offset tube the shell is swept from: a domain whose tail it is, with the ratio it was made
 /// with and the largest `rho kappa` it reaches.

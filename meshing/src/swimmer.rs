@@ -501,7 +501,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             // the same number of edges around) and by the shell's size factor; the root keeps the
             // filament's size, where the offset tube meets the rear face.
             let offset = crate::shell::offset_tube(d, shell)?;
-            let outer_tail = sizes.tail * offset.ratio * shell.size;
+            let outer_tail = crate::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius)?;
             let outer_sizes = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes };
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
             let (mut mesh, mut stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
