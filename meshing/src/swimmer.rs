@@ -473,15 +473,14 @@ fn polish_shell(mesh: &mut TetMesh, parts: &mut CarvedParts) {
 }
 
 /// Slide the filament's vertices of the elements the shell's polish left below the targets
-/// along the helical tube ([`crate::smoothing::slide_on_surface`]; away from the root's crease
-/// and the tip's cap, two filament radii either side), then let the interior follow. Returns the
-/// number of filament moves.
+/// along the helical tube and its tip cap ([`crate::smoothing::slide_on_surface`]; away from the
+/// root's crease, two filament radii), then let the interior follow. Returns the number of
+/// filament moves.
 fn slide_on_filament(mesh: &mut TetMesh, d: &SwimmerDomain, parts: &mut CarvedParts) -> usize {
-    let (r, l) = (d.filament_radius, d.helix.length());
-    let movable = |p: [f64; 3]| {
-        let s = d.closest_on_centre_line(p).0;
-        s > 2.0 * r && s < l - 2.0 * r
-    };
+    let r = d.filament_radius;
+    // Beyond the centre line's end the projection is radial from its end point: onto the tip's
+    // hemispherical cap, which meets the tube without a crease, so the tip's vertices slide too.
+    let movable = |p: [f64; 3]| d.closest_on_centre_line(p).0 > 2.0 * r;
     let project = |p: [f64; 3]| d.project_on_helical_tube(p);
     let surface = crate::smoothing::SlidingSurface { marker: markers::TAIL, movable: &movable, project: &project };
     let slid = crate::smoothing::slide_on_surface(mesh, &surface, 10.0, 4, AngleMeasure::TargetBounds);
