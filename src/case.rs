@@ -918,19 +918,18 @@ impl Case {
         // Body, wall and far sizes do not depend on the tail form.
         let sizes = self.mesh.sizes(meshing::geometry::TailShape::Helical);
         if self.mesh.shell_ratio.is_some() {
-            // The offset tube's elements over its radius, `shell_size h_tail / r`.
-            let most = meshing::shell::MAX_SIZE_OVER_RADIUS * self.tail.filament_radius / sizes.tail;
+            let most = meshing::shell::largest_size_factor(sizes.tail, self.tail.filament_radius);
             if self.mesh.shell_size > most {
+                let (lo, hi) = SHELL_SIZE_RANGE;
+                let bound = meshing::shell::MAX_SIZE_OVER_RADIUS;
                 return Err(CaseError::range(
                     "mesh.shell_size",
-                    v,
+                    self.mesh.shell_size,
                     format!(
-                        "{lo} to {:.3} at the tail size {} (the shell's offset tube needs elements of at most {} times \
-                         its radius: shell_size x tail size <= {} x tail.filament_radius)",
+                        "{lo} to {:.3} at the tail size {} (the shell's offset tube needs elements of at most {bound} \
+                         times its radius: shell_size x tail size <= {bound} x tail.filament_radius)",
                         most.min(hi),
                         sizes.tail,
-                        meshing::shell::MAX_SIZE_OVER_RADIUS,
-                        meshing::shell::MAX_SIZE_OVER_RADIUS
                     ),
                 ));
             }

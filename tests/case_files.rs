@@ -180,11 +180,11 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
     for section in ["shell_ratio = 2\nshell_size = 1.3", "shell_ratio = 2\nshell_size = 1.15\npreset = \"coarse\""] {
         Case::from_toml_str(&with(section), "min").unwrap();
     }
-    // The mesher refuses it too (a preset set after the case file was read).
+    // The mesher refuses it too (for callers of the library that build their sizes themselves).
     let d = helisim::swimming::domain(&Case::from_toml_str(&with(""), "min").unwrap());
     let shell = meshing::shell::Shell { ratio: 2.0, layers: 1, size: 1.3 };
     let offset = meshing::shell::offset_tube(&d, shell).unwrap();
     assert!(meshing::shell::offset_tube_size(&offset, shell, 0.055, d.filament_radius).is_ok());
     let err = meshing::shell::offset_tube_size(&offset, shell, 0.0825, d.filament_radius).unwrap_err().to_string();
-    assert!(err.contains("1.212"), "{err}");
+    assert!(err.contains("1.212") && err.contains("1.3"), "{err}");
 }

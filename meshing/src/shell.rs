@@ -106,21 +106,26 @@ pub const MIN_RATIO: f64 = 1.5;
 /// and 12 of the 55 meshes fail with faces shared by three tetrahedra.
 pub const MAX_SIZE_OVER_RADIUS: f64 = 2.0;
 
+/// The largest [`Shell::size`] for the tail size `h_tail`: `S h_tail / r` at most
+/// [`MAX_SIZE_OVER_RADIUS`].
+pub fn largest_size_factor(h_tail: f64, filament_radius: f64) -> f64 {
+    MAX_SIZE_OVER_RADIUS * filament_radius / h_tail
+}
+
 /// The offset tube's element size for the tail size `h_tail`, `S R h_tail` with the ratio used,
-/// or an error where it would exceed [`MAX_SIZE_OVER_RADIUS`] times the offset tube's radius.
+/// or an error where the size factor exceeds [`largest_size_factor`].
 pub fn offset_tube_size(
     offset: &OffsetTube,
     shell: Shell,
     h_tail: f64,
     filament_radius: f64,
 ) -> Result<f64, MeshError> {
-    let over_radius = shell.size * h_tail / filament_radius;
-    if over_radius > MAX_SIZE_OVER_RADIUS {
+    let most = largest_size_factor(h_tail, filament_radius);
+    if shell.size > most {
         return Err(MeshError::Parameter(format!(
-            "the tail shell's offset tube would have elements of {:.3}, {over_radius:.2} times its radius \
-             (at most {MAX_SIZE_OVER_RADIUS}): lower the shell's size factor below {:.3} for the tail size {h_tail}",
-            shell.size * h_tail * offset.ratio,
-            MAX_SIZE_OVER_RADIUS * filament_radius / h_tail
+            "the tail shell's offset tube would have elements of more than {MAX_SIZE_OVER_RADIUS} times its radius: \
+             its size factor {} must stay at most {most:.3} for the tail size {h_tail}",
+            shell.size
         )));
     }
     Ok(h_tail * offset.ratio * shell.size)
