@@ -513,20 +513,28 @@ pub struct MeshSettings {
     /// Explicit largest aspect ratio of the far-field cells (long along x; 1 = cubes).
     #[serde(default)]
     pub far_aspect: Option<f64>,
-    /// Experimental: the anisotropic shell around the helical tube, its outer radius over the
-    /// filament radius ([`meshing::shell`]; unset: no shell).
+    /// The anisotropic shell of prisms around the helical tube ([`meshing::shell`]): unset or
+    /// `true` for the helical tube's default mesh, `false` for the isotropic mesh down to the
+    /// filament. The straight and sheared cylinders take no shell (`true` with
+    /// `tail_form = "straight"` is refused).
+    #[serde(default)]
+    pub shell: Option<bool>,
+    /// The shell's outer radius over the filament radius (unset: [`DEFAULT_SHELL`]'s ratio).
     #[serde(default)]
     pub shell_ratio: Option<f64>,
-    /// Prism layers of the shell (with `shell_ratio`).
+    /// Prism layers of the shell.
     #[serde(default = "d_shell_layers")]
     pub shell_layers: usize,
-    /// The shell's offset tube's element size over `shell_ratio` times the tail size (with
-    /// `shell_ratio`; [`meshing::shell::Shell::size`]).
+    /// The shell's offset tube's element size over `shell_ratio` times the tail size
+    /// ([`meshing::shell::Shell::size`]).
     #[serde(default = "d_shell_size")]
     pub shell_size: f64,
 }
 
-/// Allowed range of `mesh.shell_ratio` (experimental; 3 with 2 layers and 2 with one layer are
+/// The helical tube's default shell ([`meshing::shell::Shell::DEFAULT`]).
+pub const DEFAULT_SHELL: meshing::shell::Shell = meshing::shell::Shell::DEFAULT;
+
+/// Allowed range of `mesh.shell_ratio` (3 with 2 layers and 2 with one layer, the default, are
 /// measured, docs/meshing.md, "The tail shell"). Below
 /// 2 the shell saves little (B6, lowered to 2.04 by its turns: 143k -> 138k tetrahedra); beyond
 /// 3.5 the mesher would lower the ratio for most thesis tails anyway (`rho kappa <= 0.6`; B3 at
@@ -581,22 +589,29 @@ impl MeshSettings {
         s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
         s.grading = self.grading.unwrap_or(s.grading);
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
-        s.shell = self.shell_ratio.map(|ratio| meshing::shell::Shell {
-            ratio,
-            layers: self.shell_layers,
-            size: self.shell_size,
-        });
+        s.shell =
+            (tail == meshing::geometry::TailShape::Helical && self.shell_wanted()).then(|| meshing::shell::Shell {
+                ratio: self.shell_ratio.unwrap_or(DEFAULT_SHELL.ratio),
+                layers: self.shell_layers,
+                size: self.shell_size,
+            });
         s
+    }
+
+    /// Whether the helical tube is meshed with the shell: unless `shell = false`, or the tail form
+    /// is the straight cylinder and the shell was not asked for.
+    fn shell_wanted(&self) -> bool {
+        self.shell.unwrap_or(self.tail_form == TailForm::Helix || self.shell_ratio.is_some())
     }
 }
 fn d_rim_fillet() -> f64 {
     0.08
 }
 fn d_shell_layers() -> usize {
-    2
+    DEFAULT_SHELL.layers
 }
 fn d_shell_size() -> f64 {
-    1.0
+    DEFAULT_SHELL.size
 }
 fn d_preset() -> MeshPreset {
     MeshPreset::Standard
@@ -616,6 +631,7 @@ impl Default for MeshSettings {
             far_size: None,
             grading: None,
             far_aspect: None,
+            shell: None,
             shell_ratio: None,
             shell_layers: d_shell_layers(),
             shell_size: d_shell_size(),
@@ -904,6 +920,16 @@ impl Case {
                     "unset with mesh.tail_form = \"straight\" (the shell is for the helical tube)",
                 ));
             }
+            if self.mesh.shell == Some(false) {
+                return Err(CaseError::range("mesh.shell_ratio", v, "unset with mesh.shell = false (no shell)"));
+            }
+        }
+        if self.mesh.shell == Some(true) && self.mesh.tail_form != TailForm::Helix {
+            return Err(CaseError::range(
+                "mesh.shell",
+                true,
+                "false or unset with mesh.tail_form = \"straight\" (the shell is for the helical tube)",
+            ));
         }
         let (lo, hi) = SHELL_LAYERS_RANGE;
         if !(lo..=hi).contains(&self.mesh.shell_layers) {
@@ -917,21 +943,30 @@ impl Case {
 
         // Body, wall and far sizes do not depend on the tail form.
         let sizes = self.mesh.sizes(meshing::geometry::TailShape::Helical);
-        if self.mesh.shell_ratio.is_some() {
+        if sizes.shell.is_some() {
             let most = meshing::shell::largest_size_factor(sizes.tail, self.tail.filament_radius);
             if self.mesh.shell_size > most {
                 let (lo, hi) = SHELL_SIZE_RANGE;
                 let bound = meshing::shell::MAX_SIZE_OVER_RADIUS;
-                return Err(CaseError::range(
-                    "mesh.shell_size",
-                    self.mesh.shell_size,
+                let why = format!(
+                    "the shell's offset tube needs elements of at most {bound} times its radius: shell_size x tail \
+                     size <= {bound} x tail.filament_radius"
+                );
+                let allowed = if most >= lo {
                     format!(
-                        "{lo} to {:.3} at the tail size {} (the shell's offset tube needs elements of at most {bound} \
-                         times its radius: shell_size x tail size <= {bound} x tail.filament_radius)",
+                        "{lo} to {:.3} at the tail size {} ({why}; or mesh.shell = false)",
                         most.min(hi),
+                        sizes.tail
+                    )
+                } else {
+                    format!(
+                        "none at the tail size {}: at most {most:.3}, below the smallest {lo} ({why}); set mesh.shell \
+                         = false, or a tail size of at most {:.4}",
                         sizes.tail,
-                    ),
-                ));
+                        bound * self.tail.filament_radius / self.mesh.shell_size,
+                    )
+                };
+                return Err(CaseError::range("mesh.shell_size", self.mesh.shell_size, allowed));
             }
         }
         for (field, v) in

@@ -651,7 +651,7 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
     }
     if let Some(shell) = r.shell {
         s += &format!(
-            "\ntail shell (experimental): radius ratio {:.2}, {} offset-tube triangles swept into {} tetrahedra ({} surface flips and {} slides before, {} prisms split otherwise than by the minimum-index rule, {} filament slides after), largest rho kappa {:.2}, rim {:.1e} from the rear face",
+            "\ntail shell: radius ratio {:.2}, {} offset-tube triangles swept into {} tetrahedra ({} surface flips and {} slides before, {} prisms split otherwise than by the minimum-index rule, {} filament slides after), largest rho kappa {:.2}, rim {:.1e} from the rear face",
             shell.ratio, shell.triangles, shell.tets, shell.surface_flips, shell.surface_slides, shell.resplit, shell.filament_slides, shell.rho_kappa, shell.rim_gap
         );
     }

@@ -155,12 +155,22 @@ fn assert_range_error(text: &str, field: &str, range: &str) {
 fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
     let with = |section: &str| format!("{MINIMAL_CASE}\n[mesh]\n{section}\n");
     let helical = meshing::geometry::TailShape::Helical;
-    let none = Case::from_toml_str(&with(""), "min").unwrap().mesh.sizes(helical);
-    assert_eq!(none.shell, None, "no shell unless asked for");
+    use meshing::geometry::TailShape;
+    use meshing::shell::Shell;
+    // The helical tube's default is the thin shell; `shell = false` is the isotropic mesh; the
+    // straight and sheared cylinders take none.
+    let default = Case::from_toml_str(&with(""), "min").unwrap();
+    assert_eq!(default.mesh.sizes(helical).shell, Some(Shell { ratio: 2.0, layers: 1, size: 1.15 }));
+    assert_eq!(default.mesh.sizes(TailShape::Sheared).shell, None, "the sheared cylinder takes no shell");
+    let off = Case::from_toml_str(&with("shell = false"), "min").unwrap();
+    assert_eq!(off.mesh.sizes(helical).shell, None, "shell = false meshes isotropically");
+    let straight = Case::from_toml_str(&with("tail_form = \"straight\""), "min").unwrap();
+    assert_eq!(straight.mesh.sizes(TailShape::Straight).shell, None);
     let c = Case::from_toml_str(&with("shell_ratio = 2.5\nshell_layers = 4"), "min").unwrap();
-    assert_eq!(c.mesh.sizes(helical).shell, Some(meshing::shell::Shell { ratio: 2.5, layers: 4, size: 1.0 }));
-    let c = Case::from_toml_str(&with("shell_ratio = 3\nshell_size = 1.15"), "min").unwrap();
-    assert_eq!(c.mesh.sizes(helical).shell, Some(meshing::shell::Shell { ratio: 3.0, layers: 2, size: 1.15 }));
+    assert_eq!(c.mesh.sizes(helical).shell, Some(Shell { ratio: 2.5, layers: 4, size: 1.15 }));
+    let c =
+        Case::from_toml_str(&with("shell = true\nshell_ratio = 3\nshell_layers = 2\nshell_size = 1"), "min").unwrap();
+    assert_eq!(c.mesh.sizes(helical).shell, Some(Shell { ratio: 3.0, layers: 2, size: 1.0 }));
     for (section, field, range) in [
         ("shell_ratio = 1.2", "mesh.shell_ratio", "2 to 3.5"),
         ("shell_ratio = 5", "mesh.shell_ratio", "2 to 3.5"),
@@ -168,16 +178,22 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
         ("shell_ratio = 3\nshell_size = 2", "mesh.shell_size", "0.8 to 1.3"),
         ("shell_ratio = 3\nshell_size = nan", "mesh.shell_size", "0.8 to 1.3"),
         ("shell_ratio = 3\ntail_form = \"straight\"", "mesh.shell_ratio", "helical tube"),
+        ("shell = true\ntail_form = \"straight\"", "mesh.shell", "helical tube"),
+        ("shell = false\nshell_ratio = 3", "mesh.shell_ratio", "mesh.shell = false"),
+        // The default shell at an explicit tail size it does not fit: the error says how out.
+        ("tail_size = 0.1", "mesh.shell_size", "mesh.shell = false"),
+        ("tail_size = 0.2", "mesh.shell_size", "none at the tail size 0.2: at most 0.500"),
+        ("tail_size = 0.2", "mesh.shell_size", "a tail size of at most 0.0870"),
         // The offset tube's elements within twice its radius: at the coarse preset (tail size
         // 0.0825) a size factor of 1.3 made 12 of the 55 case files' meshes fail (2026-12-18).
-        ("shell_ratio = 2\nshell_layers = 1\nshell_size = 1.3\npreset = \"coarse\"", "mesh.shell_size", "0.8 to 1.212"),
+        ("shell_size = 1.3\npreset = \"coarse\"", "mesh.shell_size", "0.8 to 1.212"),
         ("shell_ratio = 2\nshell_size = 1.05\ntail_size = 0.1", "mesh.shell_size", "0.8 to 1.000"),
     ] {
         assert_range_error(&with(section), field, range);
     }
-    // The same factor at the standard preset's tail size (0.055) is within it, and so is 1.15
-    // at the coarse one.
-    for section in ["shell_ratio = 2\nshell_size = 1.3", "shell_ratio = 2\nshell_size = 1.15\npreset = \"coarse\""] {
+    // The same factor at the standard preset's tail size (0.055) is within it, and so is the
+    // default 1.15 at the coarse one; without the shell any tail size in range is.
+    for section in ["shell_size = 1.3", "preset = \"coarse\"", "tail_size = 0.1\nshell = false"] {
         Case::from_toml_str(&with(section), "min").unwrap();
     }
     // The mesher refuses it too (for callers of the library that build their sizes themselves).

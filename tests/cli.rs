@@ -259,7 +259,9 @@ fn ale_rejects_an_out_of_range_override_before_meshing() {
 fn cheap_case(set: &str) -> String {
     let text = std::fs::read_to_string(crate::util::case_path(set, "B3")).unwrap();
     let cheap = text
-        .replace("# tail_size =", "tail_size = 0.2\nbody_size = 0.5\nwall_size = 1.0\n# tail_size =")
+        // The tail shell needs a tail size of at most 0.087 (`mesh.shell_size`): these cases test
+        // the command line, not the mesh, so they take the isotropic one.
+        .replace("# tail_size =", "tail_size = 0.2\nbody_size = 0.5\nwall_size = 1.0\nshell = false\n# tail_size =")
         .replace("length = 50.0", "length = 12.0")
         .replace("vtk = true", "vtk = false");
     assert!(cheap.contains("tail_size = 0.2") && cheap.contains("length = 12.0"), "B3.toml changed its layout");

@@ -30,11 +30,14 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
     }
     let (a, b) = (&results[0], &results[1]);
     // The single-precision factor is close enough to the matrix that refinement reaches the
-    // 1e-12 residual in a few steps without GMRES: 2 with METIS on the vertex graph (src/fem/
-    // ordering.rs), 4-5 with the node graph before it, and 54-74 with the regularisation
-    // `delta = 1e-6`, most of them GMRES (src/fem/solver.rs `REGULARISATION_DELTA_SINGLE`).
+    // 1e-12 residual in a few steps without GMRES: on the isotropic mesh 2 with METIS on the
+    // vertex graph (src/fem/ordering.rs), 4-5 with the node graph before it, and 54-74 with the
+    // regularisation `delta = 1e-6`, most of them GMRES (src/fem/solver.rs
+    // `REGULARISATION_DELTA_SINGLE`). The default mesh's tail shell, with its elements long along
+    // the filament, takes more: 3-4 here, 2-8 over the 93 solves of the 31 CFD cases
+    // (2026-12-18, docs/validation.md "The default mesh").
     for (steps, residual) in a.solves.iter().chain(&b.solves) {
-        assert!(*steps <= 3 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
+        assert!(*steps <= 6 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
     }
     // On the axis the configuration is rotation invariant: only the mesh differs.
     assert!(((a.u_star - b.u_star) / a.u_star).abs() < 0.03, "U* {} vs {}", a.u_star, b.u_star);

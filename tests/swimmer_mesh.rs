@@ -92,6 +92,11 @@ fn representative() -> Vec<(String, Case)> {
     // thin cylinder is carved into rows of wide chords (tail area +1.3 % before; docs/meshing.md).
     c.placement.offset = 0.4;
     out.push(("B3 straight off-center".into(), c));
+    // The isotropic mesh down to the filament, which `mesh.shell = false` asks for.
+    let mut c = load("channel1-center", "B3");
+    c.mesh.preset = MeshPreset::Standard;
+    c.mesh.shell = Some(false);
+    out.push(("B3 isotropic".into(), c));
     // A coarse helix: where a curved face is too curved for its element, its mid-nodes must be
     // pulled towards the chords only as far as needed. Put onto the chords, the neighbouring thin
     // faces folded and B2's tail area came out +1.37 % (docs/meshing.md, "Pulled, not
@@ -113,7 +118,7 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }
 
-/// The experimental tail shell (`meshing::shell`, `mesh.shell_ratio`):
+/// The tail shell (`meshing::shell`; the helical tube's default since 2026-12-18, `mesh.shell`):
 /// valid and watertight, fewer elements than the isotropic mesh, every vertex of the filament
 /// exactly on the tube, volume and areas within the issue's targets, the shell reaching the rear
 /// face all round (its rim on the face: the carving puts vertices on the offset tube's crease with
@@ -126,11 +131,12 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
 ///
 /// Two shells: the measured one of the twelfth session (ratio 3, 2 layers, at the standard
-/// preset), and one thin layer (ratio 2, 1 layer, size factor 1.15; fifteenth session) at the
-/// standard and the coarse presets, which keeps its prisms' proportions at the coarse preset
-/// where the first did not (53 and 55 of the 55 case files within the angles at the coarse and
-/// standard presets, against 37 and 55; A6's coarse mesh, 4.28 degrees, is the one robot here
-/// it misses, and is left out).
+/// preset), and the default, one thin layer (ratio 2, 1 layer, size factor 1.15; fifteenth
+/// session) at the standard and the coarse presets, which keeps its prisms' proportions at the
+/// coarse preset where the first did not (55 and 55 of the 55 case files within the angles at
+/// the coarse and standard presets, against 37 and 55). A6 guards the offset tube kept off the
+/// swimmer's axis: at `rho` equal to its amplitude its coarse mesh had elements of 4.28 degrees
+/// (`meshing::shell::AXIS_CLEARANCE`).
 #[test]
 fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
     let cases = [
@@ -142,23 +148,27 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
         ("channel1-offcenter", "B4", 270.0),
     ];
     let mut isotropic = std::collections::HashMap::new();
+    // (preset, explicit shell settings or the default's).
     let shells =
-        [(MeshPreset::Standard, 3.0, 2, 1.0), (MeshPreset::Standard, 2.0, 1, 1.15), (MeshPreset::Coarse, 2.0, 1, 1.15)];
-    for ((set, robot, phase), (preset, ratio, layers, size)) in
+        [(MeshPreset::Standard, Some((3.0, 2, 1.0))), (MeshPreset::Standard, None), (MeshPreset::Coarse, None)];
+    for ((set, robot, phase), (preset, settings)) in
         shells.iter().flat_map(|&shell| cases.iter().map(move |&case| (case, shell)))
     {
-        if robot == "A6" && preset == MeshPreset::Coarse {
-            continue;
-        }
         let mut c = load(set, robot);
         c.mesh.preset = preset;
         c.tail.phase_deg = phase;
         // The isotropic mesh of each robot and preset, once.
-        let isotropic_tets =
-            *isotropic.entry((set, robot, preset == MeshPreset::Coarse)).or_insert_with(|| mesh(&c).1.quality.tets);
-        c.mesh.shell_ratio = Some(ratio);
-        c.mesh.shell_layers = layers;
-        c.mesh.shell_size = size;
+        let isotropic_tets = *isotropic.entry((set, robot, preset == MeshPreset::Coarse)).or_insert_with(|| {
+            let mut iso = c.clone();
+            iso.mesh.shell = Some(false);
+            mesh(&iso).1.quality.tets
+        });
+        if let Some((ratio, layers, size)) = settings {
+            c.mesh.shell_ratio = Some(ratio);
+            c.mesh.shell_layers = layers;
+            c.mesh.shell_size = size;
+        }
+        let meshing::shell::Shell { ratio, layers, size } = mesh_sizes(&c).shell.expect("the helical tube's shell");
         let (m, r) = mesh(&c);
         let label = format!(
             "{robot} ({set}, phase {phase}, {preset:?}) with a shell of ratio {ratio}, {layers} layers, size {size}"
@@ -252,11 +262,12 @@ fn boundary_nodes_lie_on_their_surfaces() {
     assert!((off as f64) < 0.01 * total as f64, "{off} of {total} nodes off the surface");
 }
 
-/// The full sweep; `HELISIM_SWEEP_FORMS` (comma-separated of `helix`, `sheared`, `straight`),
+/// The full sweep; `HELISIM_SWEEP_FORMS` (comma-separated of `helix`, `isotropic`, `sheared`,
+/// `straight`),
 /// `HELISIM_SWEEP_PRESETS` (`coarse`, `standard`) and `HELISIM_SWEEP_SETS` (case-folder names)
 /// restrict it, e.g. to re-measure one tail form after a change to its sizing.
 #[test]
-#[ignore = "every case file, coarse and standard, all three tail forms: 330 meshes, about 30 minutes"]
+#[ignore = "every case file, coarse and standard, four meshes of three tail forms: 440 meshes, about 40 minutes"]
 fn swimmer_mesh_full_sweep() {
     use helisim::case::{TailForm, TailModel};
     let wanted = |var: &str, name: &str| std::env::var(var).map_or(true, |v| v.split(',').any(|w| w.trim() == name));
@@ -271,16 +282,20 @@ fn swimmer_mesh_full_sweep() {
                 continue;
             }
             c.mesh.preset = preset;
-            for (form, model, name) in [
-                (TailForm::Helix, TailModel::RigidHelix, "helix"),
-                (TailForm::Helix, TailModel::TravellingWave, "sheared"),
-                (TailForm::Straight, TailModel::RigidHelix, "straight"),
+            // `helix` is the helical tube's default mesh (with its shell), `isotropic` the same
+            // tube meshed isotropically down to the filament (`mesh.shell = false`).
+            for (form, model, shell, name) in [
+                (TailForm::Helix, TailModel::RigidHelix, None, "helix"),
+                (TailForm::Helix, TailModel::RigidHelix, Some(false), "isotropic"),
+                (TailForm::Helix, TailModel::TravellingWave, None, "sheared"),
+                (TailForm::Straight, TailModel::RigidHelix, None, "straight"),
             ] {
                 if !wanted("HELISIM_SWEEP_FORMS", name) {
                     continue;
                 }
                 c.mesh.tail_form = form;
                 c.solver.tail_model = model;
+                c.mesh.shell = shell;
                 let (m, r) = mesh(&c);
                 let label = format!("{} {} {preset:?} {name}", c.case.set.as_str(), c.case.name);
                 file_misses(&c, check(&label, &m, &r), &mut misses, &mut reported);

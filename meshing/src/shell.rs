@@ -7,14 +7,13 @@
 //! number of edges *around* the filament and stretches the elements *along* it by the ratio of
 //! the radii.
 //!
-//! Status: **experimental**, opt-in with `mesh.shell_ratio`. It meshes every thesis robot
-//! validly, with fewer elements (2 layers: 75.6k-144k at the standard preset, against 105k-204k;
-//! six above 120k, two with [`Shell::size`] 1.15) and every area within the targets, and all 55
-//! case files within the 8-165 degree targets at the standard preset (37 at the coarse one); the
-//! solver's refinement needs more steps on it (docs/meshing.md, "The tail shell", has the
-//! measurements and the causes). One layer at ratio 2 (size factor 1.15) keeps its prisms' proportions at
-//! the coarse preset too: 55 and 53 of the 55 case files within the angles at the standard and
-//! coarse presets, four above 120k tetrahedra (docs/meshing.md, "One thin layer").
+//! Status: **the helical tube's default** since 2026-12-18 ([`Shell::DEFAULT`]: one layer out to
+//! twice the filament radius; `mesh.shell = false` in a case file meshes isotropically). On all
+//! 55 case files it meets the 8-165 degree targets at the standard and coarse presets with every
+//! area within its target, and puts 4 of them above 120k tetrahedra at the standard preset
+//! (78k-138k, against 105k-204k isotropic); the 31 CFD cases' U*, Omega*, Q* are within
+//! -0.21..+0.46 % of the isotropic mesh's (docs/meshing.md, "The default mesh"; the two-layer
+//! shell at ratio 3 and the measurements behind the choice: "The tail shell", "One thin layer").
 //!
 //! Construction:
 //!
@@ -69,6 +68,16 @@ pub const CAP_SIZE: f64 = 0.7;
 /// Longest edge of the offset tube's elements over the centre line's curvature radius.
 pub const BEND_FRACTION: f64 = 0.5;
 
+/// Smallest gap between the offset tube's radius and the helix amplitude `B`, over `B`: within
+/// it, the radius is set to `B (1 + AXIS_CLEARANCE)` where the turns allow it, else to
+/// `B / (1 + AXIS_CLEARANCE)`. At `rho = B` the offset tube touches the
+/// swimmer's axis along every turn, where the background lattice's y and z planes meet (they run
+/// through the axis). Measured (2026-12-18, A6 centred, amplitude 0.1, ratio 2 with one layer):
+/// there the shell keeps elements of 4.28 degrees at the coarse preset and at the standard one
+/// with `Shell::size` 1.2-1.3; at ratios 2.05 and 2.1 (`rho = 1.025 B, 1.05 B`), or with
+/// amplitudes 0.095 and 0.105 at ratio 2 (`rho = 1.05 B, B / 1.05`), 9.0-10.6 degrees.
+pub const AXIS_CLEARANCE: f64 = 0.05;
+
 /// The layered shell's shape: outer radius over the filament radius, and the number of layers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shell {
@@ -84,6 +93,14 @@ pub struct Shell {
     /// tetrahedra, but more elements outside the angle targets at the coarse preset
     /// (docs/meshing.md, "The tail shell").
     pub size: f64,
+}
+
+impl Shell {
+    /// The helical tube's default: one layer out to twice the filament radius, with the offset
+    /// tube's elements 1.15 times the isotropic tail size scaled by the ratio (docs/meshing.md,
+    /// "One thin layer": all 55 case files within the angle targets at the standard and coarse
+    /// presets).
+    pub const DEFAULT: Shell = Shell { ratio: 2.0, layers: 1, size: 1.15 };
 }
 
 /// Samples of the centre line's curvature radius along it: [`CURVATURE_SAMPLES`] intervals of
@@ -112,8 +129,11 @@ pub fn largest_size_factor(h_tail: f64, filament_radius: f64) -> f64 {
     MAX_SIZE_OVER_RADIUS * filament_radius / h_tail
 }
 
-/// The offset tube's element size for the tail size `h_tail`, `S R h_tail` with the ratio used,
-/// or an error where the size factor exceeds [`largest_size_factor`].
+/// The offset tube's element size for the tail size `h_tail`, `S R h_tail` with `R` the ratio used
+/// where the turns lowered it and the ratio asked for where the axis clearance raised it (a
+/// tube moved 5 % outward with its elements 5 % longer moved the A robots' U* by up to +0.76 %,
+/// docs/meshing.md "The default mesh"), or an error where the size factor exceeds
+/// [`largest_size_factor`].
 pub fn offset_tube_size(
     offset: &OffsetTube,
     shell: Shell,
@@ -128,7 +148,7 @@ pub fn offset_tube_size(
             shell.size
         )));
     }
-    Ok(h_tail * offset.ratio * shell.size)
+    Ok(h_tail * offset.ratio.min(shell.ratio) * shell.size)
 }
 
 /// The offset tube the shell is swept from: a domain whose tail it is, with the ratio it was made
@@ -175,8 +195,8 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
     let l = d.helix.length();
     let n = CURVATURE_SAMPLES;
     let kappa: Vec<f64> = curvature_radii(&d.helix).iter().map(|r| 1.0 / r).collect();
-    let mut ratio = shell.ratio;
-    loop {
+    // The offset tube of a ratio, and the largest `rho kappa` it reaches.
+    let tube = |ratio: f64| {
         let outer = ratio * d.filament_radius;
         let root_radius = (MAX_RHO_KAPPA / kappa[0]).clamp(d.filament_radius, outer);
         let offset = SwimmerDomain {
@@ -189,8 +209,14 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
             .enumerate()
             .map(|(k, &kap)| offset.tail_radius_at(l * k as f64 / n as f64) * kap)
             .fold(0.0, f64::max);
-        if worst <= MAX_RHO_KAPPA + 1e-9 {
-            return Ok(OffsetTube { domain: offset, ratio, rho_kappa: worst });
+        (offset, worst)
+    };
+    let fits = |worst: f64| worst <= MAX_RHO_KAPPA + 1e-9;
+    let mut ratio = shell.ratio;
+    loop {
+        let worst = tube(ratio).1;
+        if fits(worst) {
+            break;
         }
         // rho scales with the ratio away from the root: one step lands close, a few more settle.
         ratio *= 0.995 * MAX_RHO_KAPPA / worst;
@@ -201,6 +227,23 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
             )));
         }
     }
+    // Off the swimmer's axis by a margin: outward where the turns allow it, else inward. (Inward
+    // alone left A3 off the axis with elements of 7.50 degrees at the coarse preset; 2026-12-18,
+    // docs/meshing.md "The default mesh".)
+    let b = d.helix.amplitude();
+    if (ratio * d.filament_radius - b).abs() < AXIS_CLEARANCE * b {
+        let outward = b * (1.0 + AXIS_CLEARANCE) / d.filament_radius;
+        let inward = b / (1.0 + AXIS_CLEARANCE) / d.filament_radius;
+        ratio = if fits(tube(outward).1) { outward } else { inward };
+        if ratio < MIN_RATIO {
+            return Err(MeshError::Parameter(format!(
+                "the tail shell's offset tube would touch the swimmer's axis (amplitude {b}) and cannot be moved \
+                 off it within this centre line's bends above a radius ratio of {MIN_RATIO}: leave mesh.shell_ratio unset"
+            )));
+        }
+    }
+    let (domain, rho_kappa) = tube(ratio);
+    Ok(OffsetTube { domain, ratio, rho_kappa })
 }
 
 /// The normal ray through a point of the offset tube: where it starts on the centre line, its
@@ -1092,5 +1135,35 @@ mod tests {
         let b3 = domain(0.2, 1.6, TailShape::Helical);
         assert!(offset_tube(&b3, Shell { ratio: 3.0, layers: 2, size: 0.0 }).is_err());
         assert!(offset_tube(&b3, Shell { ratio: 3.0, layers: 2, size: f64::NAN }).is_err());
+    }
+
+    #[test]
+    fn offset_tube_keeps_off_the_swimmers_axis() {
+        let shell = |ratio| Shell { ratio, layers: 1, size: 1.15 };
+        let gap = |o: &OffsetTube, b: f64| (o.ratio * 0.05 - b).abs() / b;
+        // A6 (amplitude 0.1): ratio 2 puts the offset tube on the axis; its turns allow it
+        // outward, to `rho = 1.05 B`, and its elements keep the size of the ratio asked for.
+        let a6 = domain(0.1, 0.8, TailShape::Helical);
+        let o = offset_tube(&a6, shell(2.0)).unwrap();
+        assert!((o.ratio - 2.1).abs() < 1e-12 && o.rho_kappa <= MAX_RHO_KAPPA, "{} {}", o.ratio, o.rho_kappa);
+        let h = offset_tube_size(&o, shell(2.0), 0.055, 0.05).unwrap();
+        assert!((h - 0.055 * 2.0 * 1.15).abs() < 1e-15, "offset tube size {h}");
+        // Far enough already: left alone.
+        assert_eq!(offset_tube(&a6, shell(2.2)).unwrap().ratio, 2.2);
+        // Turns for which `rho = B` fits but `rho = 1.05 B` does not (`B kappa_max` in (0.6 / 1.05,
+        // 0.6), found by a scan of the wavelength): the tube moves inward, its elements shrinking
+        // with it.
+        let kappa_max = |d: &SwimmerDomain| curvature_radii(&d.helix).iter().map(|r| 1.0 / r).fold(0.0, f64::max);
+        let tight = (0..400)
+            .map(|k| domain(0.1, 0.3 + 0.002 * k as f64, TailShape::Helical))
+            .find(|d| (MAX_RHO_KAPPA / 1.05 + 0.005..MAX_RHO_KAPPA - 0.005).contains(&(0.1 * kappa_max(d))))
+            .expect("a wavelength with B kappa_max just below 0.6");
+        let o = offset_tube(&tight, shell(2.0)).unwrap();
+        assert!((o.ratio - 2.0 / 1.05).abs() < 1e-12, "{} {}", o.ratio, gap(&o, 0.1));
+        assert!(o.rho_kappa <= MAX_RHO_KAPPA + 1e-9, "{}", o.rho_kappa);
+        let h = offset_tube_size(&o, shell(2.0), 0.055, 0.05).unwrap();
+        assert!((h - 0.055 * o.ratio * 1.15).abs() < 1e-15, "offset tube size {h}");
+        // B3 (amplitude 0.2) is far from it at any allowed ratio.
+        assert_eq!(offset_tube(&domain(0.2, 1.6, TailShape::Helical), shell(2.0)).unwrap().ratio, 2.0);
     }
 }

@@ -80,11 +80,22 @@ pub enum Preset {
 pub const PRESET_RATIO: f64 = 1.5;
 
 /// The standard preset of the helical tube ([`MeshSizes::preset`] says why these sizes).
-const STANDARD: MeshSizes =
-    MeshSizes { tail: 0.055, body: 0.25, wall: 1.0, far: 1.0, grading: 0.8, root: 0.055, far_aspect: 1.0, shell: None };
+const STANDARD: MeshSizes = MeshSizes {
+    tail: 0.055,
+    body: 0.25,
+    wall: 1.0,
+    far: 1.0,
+    grading: 0.8,
+    root: 0.055,
+    far_aspect: 1.0,
+    shell: Some(Shell::DEFAULT),
+};
 
 impl MeshSizes {
-    /// Sizes of a preset for the helical tube (and the sheared cylinder).
+    /// Sizes of a preset for the helical tube, with its default shell ([`Shell::DEFAULT`]; the
+    /// sheared cylinder takes the same sizes without it, [`MeshSizes::preset_for`]). `tail` and
+    /// `root` are the isotropic mesh's sizes at the filament; the shell's offset tube takes them
+    /// scaled (`shell: None` meshes isotropically down to the filament).
     ///
     /// The standard tail size, 0.055, realises the same background level at the tail as 0.06,
     /// with which B3's U* is 0.75 % above its Richardson-extrapolated value (0.055: 2.17804e-2
@@ -104,8 +115,9 @@ impl MeshSizes {
     /// into elements of 3.5 degrees.
     pub fn preset_for(p: Preset, tail: TailShape) -> Self {
         match tail {
-            TailShape::Straight => Self::scaled(MeshSizes { tail: 0.065, root: 0.065, ..STANDARD }, p),
-            TailShape::Helical | TailShape::Sheared => Self::preset(p),
+            TailShape::Straight => Self::scaled(MeshSizes { tail: 0.065, root: 0.065, shell: None, ..STANDARD }, p),
+            TailShape::Helical => Self::preset(p),
+            TailShape::Sheared => MeshSizes { shell: None, ..Self::preset(p) },
         }
     }
 
