@@ -127,11 +127,12 @@ fn richardson_study(levels: [MeshSizes; 3]) -> [(f64, f64); 3] {
 
 /// Issue 5's mesh-convergence claim: on B3 the three presets (sizes in the ratio 1.5) converge
 /// with an observed order between 1.5 and 5, and the standard preset is within 1 % of the
-/// Richardson-extrapolated U*, Omega*, Q* (docs/validation.md, "Mesh convergence"; about 3
-/// minutes and 7 GB: the fine mesh has 930k DOFs). The presets keep the grading, so this
+/// Richardson-extrapolated U*, Omega*, Q* (docs/validation.md, "Mesh convergence"; on the default
+/// mesh with its tail shell +0.50 / +0.27 / +0.50 %, about 2 minutes and 3.3 GB, the fine mesh
+/// 755k DOFs; on the isotropic one +0.73 / +0.38 / +0.75 %, 930k DOFs and 7 GB). The presets keep the grading, so this
 /// sequence does not refine the elements' growth away from the surfaces; the next test does.
 #[test]
-#[ignore = "three B3 meshes up to 930k DOFs: about 3 minutes, 7 GB"]
+#[ignore = "three B3 meshes up to 755k DOFs: about 2 minutes, 3.3 GB"]
 fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
     let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(MeshSizes::preset);
     for (k, (_, off)) in richardson_study(levels).into_iter().enumerate() {
@@ -146,11 +147,12 @@ fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
 
 /// The same study refined uniformly: the grading scales with the sizes too (1.2, 0.8, 0.533), so
 /// the elements at a distance from the swimmer refine as well (docs/validation.md, "Uniform
-/// refinement"). Measured: standard +0.85 / +0.45 / +0.93 % from the extrapolated U*, Omega*,
-/// Q* (+0.93 / +0.48 / +1.00 % before the eighth session's pulled mid-nodes made the coarse
-/// level's tail area right; Q* was then printed only).
+/// refinement"). Measured on the default mesh (tail shell, 2026-12-18): standard +0.61 / +0.29 /
+/// +0.65 % from the extrapolated U*, Omega*, Q*; on the isotropic mesh +0.85 / +0.45 / +0.93 %
+/// (+0.93 / +0.48 / +1.00 % before the eighth session's pulled mid-nodes made the coarse level's
+/// tail area right; Q* was then printed only). The two families' limits differ by 0.2-0.4 %.
 #[test]
-#[ignore = "three B3 meshes up to 1.44M DOFs: about 3 minutes, 9 GB"]
+#[ignore = "three B3 meshes, 214k tetrahedra the finest: about 2.5 minutes, 5.3 GB"]
 fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
     let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(|p| {
         let s = MeshSizes::preset(p);
