@@ -86,7 +86,9 @@ enum Command {
     /// Writes a VTK XML unstructured grid (VTK_QUADRATIC_TETRA, a `marker` cell field on the
     /// boundary file OUT.boundary.vtu) and optionally gmsh MSH 4.1; prints the statistics
     /// (tetrahedra, nodes, Taylor-Hood DOFs, dihedral range and histogram, minimum curved Jacobian,
-    /// volume and area errors against the exact geometry, time). Preset from `mesh.preset`.
+    /// volume and area errors against the exact geometry, time). Preset from `mesh.preset`; the
+    /// helical tube gets a thin shell of prisms around the filament unless `mesh.shell = false`
+    /// (docs/meshing.md, "The default mesh").
     Mesh {
         /// Case file.
         case: PathBuf,
