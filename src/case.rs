@@ -519,7 +519,8 @@ pub struct MeshSettings {
     /// `tail_form = "straight"` is refused).
     #[serde(default)]
     pub shell: Option<bool>,
-    /// The shell's outer radius over the filament radius (unset: [`DEFAULT_SHELL`]'s ratio).
+    /// The shell's outer radius over the filament radius (unset: [`meshing::shell::Shell::DEFAULT`]'s
+    /// ratio).
     #[serde(default)]
     pub shell_ratio: Option<f64>,
     /// Prism layers of the shell.
@@ -530,9 +531,6 @@ pub struct MeshSettings {
     #[serde(default = "d_shell_size")]
     pub shell_size: f64,
 }
-
-/// The helical tube's default shell ([`meshing::shell::Shell::DEFAULT`]).
-pub const DEFAULT_SHELL: meshing::shell::Shell = meshing::shell::Shell::DEFAULT;
 
 /// Allowed range of `mesh.shell_ratio` (3 with 2 layers and 2 with one layer, the default, are
 /// measured, docs/meshing.md, "The tail shell"). Below
@@ -591,7 +589,7 @@ impl MeshSettings {
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
         s.shell =
             (tail == meshing::geometry::TailShape::Helical && self.shell_wanted()).then(|| meshing::shell::Shell {
-                ratio: self.shell_ratio.unwrap_or(DEFAULT_SHELL.ratio),
+                ratio: self.shell_ratio.unwrap_or(meshing::shell::Shell::DEFAULT.ratio),
                 layers: self.shell_layers,
                 size: self.shell_size,
             });
@@ -608,10 +606,10 @@ fn d_rim_fillet() -> f64 {
     0.08
 }
 fn d_shell_layers() -> usize {
-    DEFAULT_SHELL.layers
+    meshing::shell::Shell::DEFAULT.layers
 }
 fn d_shell_size() -> f64 {
-    DEFAULT_SHELL.size
+    meshing::shell::Shell::DEFAULT.size
 }
 fn d_preset() -> MeshPreset {
     MeshPreset::Standard

@@ -42,6 +42,10 @@ def one(path):
     open(copy, 'w').write(text)
     env = dict(os.environ, RAYON_NUM_THREADS='1')
     p = subprocess.run([a.helisim, 'mesh', copy, '-o', copy + '.vtu', '--json'], capture_output=True, text=True, env=env)
+    # The meshes are not kept: 55 standard ones would take about 3 GB.
+    for f in [copy + '.vtu', copy + '.boundary.vtu']:
+        if os.path.exists(f):
+            os.remove(f)
     if p.returncode != 0:
         return name, None, p.stderr.strip().splitlines()[-1] if p.stderr.strip() else f'exit {p.returncode}'
     return name, json.loads(p.stdout), None

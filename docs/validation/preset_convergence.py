@@ -10,7 +10,7 @@ shrinking steps, so that no order can be observed) `p = ln((f_c - f_s) / (f_s - 
 extrapolated `f_inf = f_f - (f_s - f_f) / (1.5^p - 1)` and each preset's distance from it. `--set`
 lines go under `[mesh]` of a copy of the case file (e.g. `--set shell=false` for the isotropic mesh).
 """
-import argparse, json, math, os, re, subprocess, tempfile
+import argparse, json, math, os, re, shutil, subprocess, tempfile
 
 ap = argparse.ArgumentParser()
 ap.add_argument('out')
@@ -45,6 +45,7 @@ for label, path, extra in cases:
             raise SystemExit(f'{label} {p}: {proc.stderr[-2000:]}')
         wall, kb = proc.stderr.strip().splitlines()[-1].split()
         r = json.load(open(os.path.join(outdir, 'result.json')))
+        shutil.rmtree(outdir)  # the VTK output of a fine mesh is a few hundred MB
         r.update(study_label=label, study_preset=p, study_wall_s=float(wall), study_peak_gb=int(kb) / 1e6)
         with open(a.out, 'a') as f:
             f.write(json.dumps(r) + '\n')

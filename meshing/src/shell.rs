@@ -213,8 +213,9 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
     };
     let fits = |worst: f64| worst <= MAX_RHO_KAPPA + 1e-9;
     let mut ratio = shell.ratio;
+    let mut current = tube(ratio);
     loop {
-        let worst = tube(ratio).1;
+        let worst = current.1;
         if fits(worst) {
             break;
         }
@@ -223,9 +224,10 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
         if ratio < MIN_RATIO {
             return Err(MeshError::Parameter(format!(
                 "the tail shell's offset tube would reach rho kappa = {worst:.3} > {MAX_RHO_KAPPA} on this centre \
-                 line even at a radius ratio of {MIN_RATIO}: leave mesh.shell_ratio unset"
+                 line even at a radius ratio of {MIN_RATIO}: set mesh.shell = false"
             )));
         }
+        current = tube(ratio);
     }
     // Off the swimmer's axis by a margin: outward where the turns allow it, else inward. (Inward
     // alone left A3 off the axis with elements of 7.50 degrees at the coarse preset; 2026-12-18,
@@ -234,15 +236,16 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
     if (ratio * d.filament_radius - b).abs() < AXIS_CLEARANCE * b {
         let outward = b * (1.0 + AXIS_CLEARANCE) / d.filament_radius;
         let inward = b / (1.0 + AXIS_CLEARANCE) / d.filament_radius;
-        ratio = if fits(tube(outward).1) { outward } else { inward };
+        let out = tube(outward);
+        (ratio, current) = if fits(out.1) { (outward, out) } else { (inward, tube(inward)) };
         if ratio < MIN_RATIO {
             return Err(MeshError::Parameter(format!(
                 "the tail shell's offset tube would touch the swimmer's axis (amplitude {b}) and cannot be moved \
-                 off it within this centre line's bends above a radius ratio of {MIN_RATIO}: leave mesh.shell_ratio unset"
+                 off it within this centre line's bends above a radius ratio of {MIN_RATIO}: set mesh.shell = false"
             )));
         }
     }
-    let (domain, rho_kappa) = tube(ratio);
+    let (domain, rho_kappa) = current;
     Ok(OffsetTube { domain, ratio, rho_kappa })
 }
 
