@@ -523,9 +523,9 @@ pub struct MeshSettings {
     /// ratio).
     #[serde(default)]
     pub shell_ratio: Option<f64>,
-    /// Prism layers of the shell.
-    #[serde(default = "d_shell_layers")]
-    pub shell_layers: usize,
+    /// Prism layers of the shell (unset: the preset's, [`meshing::swimmer::SHELL_LAYERS`]).
+    #[serde(default)]
+    pub shell_layers: Option<usize>,
     /// The shell's offset tube's element size over `shell_ratio` times the tail size
     /// ([`meshing::shell::Shell::size`]).
     #[serde(default = "d_shell_size")]
@@ -577,6 +577,7 @@ impl MeshSettings {
             MeshPreset::Standard => Preset::Standard,
             MeshPreset::Fine => Preset::Fine,
         };
+        let helical = tail == meshing::geometry::TailShape::Helical;
         let mut s = MeshSizes::preset_for(preset, tail);
         if let Some(t) = self.tail_size {
             s.tail = t;
@@ -587,12 +588,13 @@ impl MeshSettings {
         s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
         s.grading = self.grading.unwrap_or(s.grading);
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
-        s.shell =
-            (tail == meshing::geometry::TailShape::Helical && self.shell_wanted()).then(|| meshing::shell::Shell {
-                ratio: self.shell_ratio.unwrap_or(meshing::shell::Shell::DEFAULT.ratio),
-                layers: self.shell_layers,
-                size: self.shell_size,
-            });
+        // The preset's shell for the helical tube, whatever tail form asked for it.
+        let default = MeshSizes::preset(preset).shell.unwrap_or(meshing::shell::Shell::DEFAULT);
+        s.shell = (helical && self.shell_wanted()).then(|| meshing::shell::Shell {
+            ratio: self.shell_ratio.unwrap_or(default.ratio),
+            layers: self.shell_layers.unwrap_or(default.layers),
+            size: self.shell_size,
+        });
         s
     }
 
@@ -604,9 +606,6 @@ impl MeshSettings {
 }
 fn d_rim_fillet() -> f64 {
     0.08
-}
-fn d_shell_layers() -> usize {
-    meshing::shell::Shell::DEFAULT.layers
 }
 fn d_shell_size() -> f64 {
     meshing::shell::Shell::DEFAULT.size
@@ -631,7 +630,7 @@ impl Default for MeshSettings {
             far_aspect: None,
             shell: None,
             shell_ratio: None,
-            shell_layers: d_shell_layers(),
+            shell_layers: None,
             shell_size: d_shell_size(),
         }
     }
@@ -929,9 +928,11 @@ impl Case {
                 "false or unset with mesh.tail_form = \"straight\" (the shell is for the helical tube)",
             ));
         }
-        let (lo, hi) = SHELL_LAYERS_RANGE;
-        if !(lo..=hi).contains(&self.mesh.shell_layers) {
-            return Err(CaseError::range("mesh.shell_layers", self.mesh.shell_layers, format!("{lo} to {hi}")));
+        if let Some(layers) = self.mesh.shell_layers {
+            let (lo, hi) = SHELL_LAYERS_RANGE;
+            if !(lo..=hi).contains(&layers) {
+                return Err(CaseError::range("mesh.shell_layers", layers, format!("{lo} to {hi}")));
+            }
         }
         let (lo, hi) = SHELL_SIZE_RANGE;
         let v = self.mesh.shell_size;

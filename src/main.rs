@@ -87,8 +87,9 @@ enum Command {
     /// boundary file OUT.boundary.vtu) and optionally gmsh MSH 4.1; prints the statistics
     /// (tetrahedra, nodes, Taylor-Hood DOFs, dihedral range and histogram, minimum curved Jacobian,
     /// volume and area errors against the exact geometry, time). Preset from `mesh.preset`; the
-    /// helical tube gets a thin shell of prisms around the filament unless `mesh.shell = false`
-    /// (docs/meshing.md, "The default mesh").
+    /// helical tube gets a shell of prisms around the filament, out to twice its radius (1, 2 and
+    /// 3 layers at the coarse, standard and fine presets), unless `mesh.shell = false`
+    /// (docs/meshing.md, "The default mesh" and "Layers that refine with the preset").
     Mesh {
         /// Case file.
         case: PathBuf,

@@ -157,10 +157,17 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
     let helical = meshing::geometry::TailShape::Helical;
     use meshing::geometry::TailShape;
     use meshing::shell::Shell;
-    // The helical tube's default is the thin shell; `shell = false` is the isotropic mesh; the
+    // The helical tube's default is the shell at ratio 2; `shell = false` is the isotropic mesh; the
     // straight and sheared cylinders take none.
     let default = Case::from_toml_str(&with(""), "min").unwrap();
-    assert_eq!(default.mesh.sizes(helical).shell, Some(Shell { ratio: 2.0, layers: 1, size: 1.15 }));
+    assert_eq!(default.mesh.sizes(helical).shell, Some(Shell { ratio: 2.0, layers: 2, size: 1.15 }));
+    // Its layers follow the preset (one at the coarse preset, three at the fine one), unless set.
+    for (preset, layers) in [("coarse", 1), ("fine", 3)] {
+        let c = Case::from_toml_str(&with(&format!("preset = \"{preset}\"")), "min").unwrap();
+        assert_eq!(c.mesh.sizes(helical).shell, Some(Shell { ratio: 2.0, layers, size: 1.15 }), "{preset}");
+        let c = Case::from_toml_str(&with(&format!("preset = \"{preset}\"\nshell_layers = 2")), "min").unwrap();
+        assert_eq!(c.mesh.sizes(helical).shell.map(|s| s.layers), Some(2), "{preset} with shell_layers = 2");
+    }
     assert_eq!(default.mesh.sizes(TailShape::Sheared).shell, None, "the sheared cylinder takes no shell");
     let off = Case::from_toml_str(&with("shell = false"), "min").unwrap();
     assert_eq!(off.mesh.sizes(helical).shell, None, "shell = false meshes isotropically");

@@ -34,10 +34,11 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
     // vertex graph (src/fem/ordering.rs), 4-5 with the node graph before it, and 54-74 with the
     // regularisation `delta = 1e-6`, most of them GMRES (src/fem/solver.rs
     // `REGULARISATION_DELTA_SINGLE`). The default mesh's tail shell, with its elements long along
-    // the filament, takes more: 3-4 here, 2-8 over the 93 solves of the 31 CFD cases
-    // (2026-12-18, docs/validation.md "The default mesh").
+    // the filament, takes more: with one layer 3-4 here and 2-8 over the 93 solves of the 31 CFD
+    // cases; with two, whose first layer is 0.021 thick, 7-10 here and 2-11 over the 93 solves
+    // (2026-12-18, docs/validation.md "All 31 cases on the layered shell").
     for (steps, residual) in a.solves.iter().chain(&b.solves) {
-        assert!(*steps <= 6 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
+        assert!(*steps <= 12 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
     }
     // On the axis the configuration is rotation invariant: only the mesh differs.
     assert!(((a.u_star - b.u_star) / a.u_star).abs() < 0.03, "U* {} vs {}", a.u_star, b.u_star);
@@ -125,16 +126,33 @@ fn richardson_study(levels: [MeshSizes; 3]) -> [(f64, f64); 3] {
     })
 }
 
+/// A preset as a level of the convergence studies: the coarse preset with the standard preset's
+/// two shell layers. Its own single layer makes a radial step twice the standard's (in `ln r`)
+/// where its other sizes are 1.5 times, and an error that the other levels have almost none of
+/// (one layer +0.48 % in B3's U* at the standard preset, two layers within 0.03 % of three), so
+/// the presets themselves are not one asymptotic sequence: B3's U* steps 2.9e-4 and 3.4e-5,
+/// "order" 5.3 (2026-12-18, docs/validation.md "Mesh convergence").
+fn study_level(p: Preset) -> MeshSizes {
+    let mut s = MeshSizes::preset(p);
+    let standard_layers = MeshSizes::preset(Preset::Standard).shell.map_or(1, |shell| shell.layers);
+    if let Some(shell) = s.shell.as_mut() {
+        shell.layers = shell.layers.max(standard_layers);
+    }
+    s
+}
+
 /// Issue 5's mesh-convergence claim: on B3 the three presets (sizes in the ratio 1.5) converge
 /// with an observed order between 1.5 and 5, and the standard preset is within 1 % of the
 /// Richardson-extrapolated U*, Omega*, Q* (docs/validation.md, "Mesh convergence"; on the default
-/// mesh with its tail shell +0.50 / +0.27 / +0.50 %, about 2 minutes and 3.3 GB, the fine mesh
-/// 755k DOFs; on the isotropic one +0.73 / +0.38 / +0.75 %, 930k DOFs and 7 GB). The presets keep the grading, so this
-/// sequence does not refine the elements' growth away from the surfaces; the next test does.
+/// layered shell, with the coarse level's two layers of [`study_level`], +0.26 / +0.18 / +0.32 %
+/// at orders 2.45 / 2.75 / 2.60, 98 s and 4.3 GB, the fine mesh 890k DOFs; with one layer at every
+/// preset +0.50 / +0.27 / +0.50 %; on the isotropic mesh +0.73 / +0.38 / +0.75 %, 930k DOFs and
+/// 7 GB). The presets keep the grading, so this sequence does not refine the elements' growth
+/// away from the surfaces; the next test does.
 #[test]
-#[ignore = "three B3 meshes up to 755k DOFs: about 2 minutes, 3.3 GB"]
+#[ignore = "three B3 meshes up to 890k DOFs: about 1.5 minutes, 4.3 GB"]
 fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
-    let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(MeshSizes::preset);
+    let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(study_level);
     for (k, (_, off)) in richardson_study(levels).into_iter().enumerate() {
         assert!(
             off.abs() < 0.01,
@@ -147,15 +165,16 @@ fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
 
 /// The same study refined uniformly: the grading scales with the sizes too (1.2, 0.8, 0.533), so
 /// the elements at a distance from the swimmer refine as well (docs/validation.md, "Uniform
-/// refinement"). Measured on the default mesh (tail shell, 2026-12-18): standard +0.61 / +0.29 /
-/// +0.65 % from the extrapolated U*, Omega*, Q*; on the isotropic mesh +0.85 / +0.45 / +0.93 %
-/// (+0.93 / +0.48 / +1.00 % before the eighth session's pulled mid-nodes made the coarse level's
-/// tail area right; Q* was then printed only). The two families' limits differ by 0.2-0.4 %.
+/// refinement"). Measured on the default layered shell (2026-12-18, seventeenth session): standard
+/// +0.40 / +0.23 / +0.51 % from the extrapolated U*, Omega*, Q* (orders 2.33 / 2.88 / 2.33); with
+/// one layer at every preset +0.61 / +0.29 / +0.65 %; on the isotropic mesh +0.85 / +0.45 /
+/// +0.93 %. The layered and the isotropic families' limits differ by 0.05-0.11 % (0.19-0.42 %
+/// with one layer).
 #[test]
-#[ignore = "three B3 meshes, 214k tetrahedra the finest: about 2.5 minutes, 5.3 GB"]
+#[ignore = "three B3 meshes, 247k tetrahedra the finest: about 2.5 minutes, 6.5 GB"]
 fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
     let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(|p| {
-        let s = MeshSizes::preset(p);
+        let s = study_level(p);
         let standard = MeshSizes::preset(Preset::Standard);
         MeshSizes { grading: standard.grading * s.tail / standard.tail, ..s }
     });

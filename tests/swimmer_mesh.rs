@@ -131,10 +131,10 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
 ///
 /// Two shells: the measured one of the twelfth session (ratio 3, 2 layers, at the standard
-/// preset), and the default, one thin layer (ratio 2, 1 layer, size factor 1.15; fifteenth
-/// session) at the standard and the coarse presets, which keeps its prisms' proportions at the
-/// coarse preset where the first did not (55 and 55 of the 55 case files within the angles at
-/// the coarse and standard presets, against 37 and 55). A6 guards the offset tube kept off the
+/// preset), and the default (ratio 2, size factor 1.15) at the standard preset, with 2 layers,
+/// and at the coarse one, with 1 layer, which keeps its prisms' proportions at the coarse preset
+/// where the first did not (55 and 55 of the 55 case files within the angles at the coarse and
+/// standard presets, against 37 and 55; with 2 layers at the coarse preset 5 of 55). A6 guards the offset tube kept off the
 /// swimmer's axis: at `rho` equal to its amplitude its coarse mesh had elements of 4.28 degrees
 /// (`meshing::shell::AXIS_CLEARANCE`).
 #[test]
@@ -165,7 +165,7 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
         });
         if let Some((ratio, layers, size)) = settings {
             c.mesh.shell_ratio = Some(ratio);
-            c.mesh.shell_layers = layers;
+            c.mesh.shell_layers = Some(layers);
             c.mesh.shell_size = size;
         }
         let meshing::shell::Shell { ratio, layers, size } = mesh_sizes(&c).shell.expect("the helical tube's shell");
@@ -182,7 +182,7 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
         // after the sweep (6.95 and 7.55 before; B3 8.51 with the collar), D6 9.0-161.8 (7.85-165.4
         // before the offset tube's vertices slid along it).
         assert!(misses.is_empty(), "{label}: {misses:?}");
-        if robot == "A6" && layers == 2 {
+        if robot == "A6" && settings.is_some() {
             assert!(shell.filament_slides > 0, "{label}: the filament's slides made no move");
         }
         // The filament's vertices lie on the tube of radius 0.05 about the centre line.

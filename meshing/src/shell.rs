@@ -7,13 +7,16 @@
 //! number of edges *around* the filament and stretches the elements *along* it by the ratio of
 //! the radii.
 //!
-//! Status: **the helical tube's default** since 2026-12-18 ([`Shell::DEFAULT`]: one layer out to
-//! twice the filament radius; `mesh.shell = false` in a case file meshes isotropically). On all
-//! 55 case files it meets the 8-165 degree targets at the standard and coarse presets with every
-//! area within its target, and puts 4 of them above 120k tetrahedra at the standard preset
-//! (78k-138k, against 105k-204k isotropic); the 31 CFD cases' U*, Omega*, Q* are within
-//! -0.21..+0.46 % of the isotropic mesh's (docs/meshing.md, "The default mesh"; the two-layer
-//! shell at ratio 3 and the measurements behind the choice: "The tail shell", "One thin layer").
+//! Status: **the helical tube's default** since 2026-12-18 ([`Shell::DEFAULT`]: out to twice the
+//! filament radius, in 1, 2 and 3 layers at the coarse, standard and fine presets,
+//! [`crate::swimmer::SHELL_LAYERS`]; `mesh.shell = false` in a case file meshes isotropically).
+//! On all 55 case files it meets the 8-165 degree targets at the standard and coarse presets
+//! with every area within its target; at the standard preset it has 88k-162k tetrahedra
+//! (105k-204k isotropic) and puts 9 of the 55 above 120k. With one layer at every preset (the
+//! default for a day) it had 78k-138k, but the presets never refined its radial step, which
+//! biased U* by about +0.5 % at the standard preset (docs/meshing.md, "Layers that refine with
+//! the preset"; the two-layer shell at ratio 3 and the measurements behind the shape: "The tail
+//! shell", "One thin layer", "The default mesh").
 //!
 //! Construction:
 //!
@@ -96,11 +99,17 @@ pub struct Shell {
 }
 
 impl Shell {
-    /// The helical tube's default: one layer out to twice the filament radius, with the offset
-    /// tube's elements 1.15 times the isotropic tail size scaled by the ratio (docs/meshing.md,
-    /// "One thin layer": all 55 case files within the angle targets at the standard and coarse
-    /// presets).
-    pub const DEFAULT: Shell = Shell { ratio: 2.0, layers: 1, size: 1.15 };
+    /// The helical tube's default at the standard preset: two layers out to twice the filament
+    /// radius, with the offset tube's elements 1.15 times the isotropic tail size scaled by the
+    /// ratio. The presets refine the layers with the sizes
+    /// ([`crate::swimmer::SHELL_LAYERS`]: one at the coarse preset, three at the fine one).
+    ///
+    /// Why two: the shell's radial step is the one size the presets did not refine while it had
+    /// one layer at every preset, and it was the largest error of the standard mesh (B3: U* 0.48 %
+    /// lower with two layers, 0.03 % lower again with three; docs/meshing.md, "Layers that
+    /// refine with the preset"). One layer at ratio 2 is what the coarse preset needs for its
+    /// angles ("One thin layer": all 55 case files within 8-165 degrees, 5 of 55 with two).
+    pub const DEFAULT: Shell = Shell { ratio: 2.0, layers: 2, size: 1.15 };
 }
 
 /// Samples of the centre line's curvature radius along it: [`CURVATURE_SAMPLES`] intervals of

@@ -79,6 +79,17 @@ pub enum Preset {
 /// Ratio between consecutive presets.
 pub const PRESET_RATIO: f64 = 1.5;
 
+/// Prism layers of the helical tube's default shell ([`Shell::DEFAULT`]) at the coarse, standard
+/// and fine presets. The layers are geometric in the radius, so the first one's thickness over
+/// the filament radius, `ln 2 / J` in `ln r`, shrinks by 2 and then by 1.5 from one preset to the
+/// next, as the element sizes do by 1.5: with the same layers at every preset the radial step
+/// never shrinks and the presets converge to a limit of their own (B3, one layer at every preset:
+/// U* 0.35 % above three layers' at the fine preset; docs/meshing.md, "Layers that refine with
+/// the preset"). The coarse preset keeps one layer: with two, its prisms are flat (their first
+/// layer 0.021 thick against edges of 0.19 along the filament) and 50 of the 55 case files have
+/// elements outside 8-165 degrees.
+pub const SHELL_LAYERS: [usize; 3] = [1, 2, 3];
+
 /// The standard preset of the helical tube ([`MeshSizes::preset`] says why these sizes).
 const STANDARD: MeshSizes = MeshSizes {
     tail: 0.055,
@@ -92,10 +103,16 @@ const STANDARD: MeshSizes = MeshSizes {
 };
 
 impl MeshSizes {
-    /// Sizes of a preset for the helical tube, with its default shell ([`Shell::DEFAULT`]; the
-    /// sheared cylinder takes the same sizes without it, [`MeshSizes::preset_for`]). `tail` and
-    /// `root` are the isotropic mesh's sizes at the filament; the shell's offset tube takes them
-    /// scaled (`shell: None` meshes isotropically down to the filament).
+    /// Sizes of a preset for the helical tube, with its default shell ([`Shell::DEFAULT`], its
+    /// layers by the preset, [`SHELL_LAYERS`]; the sheared cylinder takes the same sizes without
+    /// it, [`MeshSizes::preset_for`]). `tail` and `root` are the isotropic mesh's sizes at the
+    /// filament; the shell's offset tube takes them scaled (`shell: None` meshes isotropically
+    /// down to the filament).
+    ///
+    /// The grading stays 0.8 with the shell: at 1.0 its two layers would cost B3 and D3 9 % fewer
+    /// elements for +0.08 % in U*, but at 1.0 and 0.9 A4 off the axis keeps a shell element of
+    /// 7.24 degrees at the coarse preset (2026-12-18, docs/meshing.md "Layers that refine with
+    /// the preset").
     ///
     /// The standard tail size, 0.055, realises the same background level at the tail as 0.06,
     /// with which B3's U* is 0.75 % above its Richardson-extrapolated value (0.055: 2.17804e-2
@@ -123,10 +140,10 @@ impl MeshSizes {
 
     /// `standard` scaled to a preset (all sizes but the far-field cap).
     fn scaled(standard: MeshSizes, p: Preset) -> Self {
-        let scale = match p {
-            Preset::Coarse => PRESET_RATIO,
-            Preset::Standard => 1.0,
-            Preset::Fine => 1.0 / PRESET_RATIO,
+        let (scale, layers) = match p {
+            Preset::Coarse => (PRESET_RATIO, SHELL_LAYERS[0]),
+            Preset::Standard => (1.0, SHELL_LAYERS[1]),
+            Preset::Fine => (1.0 / PRESET_RATIO, SHELL_LAYERS[2]),
         };
         MeshSizes {
             tail: standard.tail * scale,
@@ -136,7 +153,7 @@ impl MeshSizes {
             grading: standard.grading,
             root: standard.root * scale,
             far_aspect: standard.far_aspect,
-            shell: standard.shell,
+            shell: standard.shell.map(|s| Shell { layers, ..s }),
         }
     }
 
