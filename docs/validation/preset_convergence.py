@@ -1,6 +1,7 @@
 """Three-preset mesh convergence of U*, Omega*, Q* with Richardson extrapolation.
 
-    python3 docs/validation/preset_convergence.py OUT.jsonl [--helisim PATH] [--set KEY=VALUE ...] [--report-only]
+    python3 docs/validation/preset_convergence.py OUT.jsonl [--helisim PATH] [--set KEY=VALUE ...]
+                                                  [--level-set PRESET:KEY=VALUE ...] [--report-only]
 
 Runs `helisim run CASE --preset P --out DIR` for B3 and D3 on the channel axis and B3 0.4 off it
 (tail phase 0, `--phases 1`) at the coarse, standard and fine presets, one after the other, appends
@@ -8,7 +9,9 @@ each result.json to OUT.jsonl (a run already in it is not repeated: the study ca
 resumed), and prints per case the observed order (nan where the sequence is not monotone with
 shrinking steps, so that no order can be observed) `p = ln((f_c - f_s) / (f_s - f_f)) / ln 1.5`, the
 extrapolated `f_inf = f_f - (f_s - f_f) / (1.5^p - 1)` and each preset's distance from it. `--set`
-lines go under `[mesh]` of a copy of the case file (e.g. `--set shell=false` for the isotropic mesh).
+lines go under `[mesh]` of a copy of the case file (e.g. `--set shell=false` for the isotropic mesh);
+`--level-set` lines only at one preset's level (e.g. `--level-set coarse:shell_layers=2`, the study of
+docs/validation.md whose coarse level takes the standard preset's two shell layers).
 """
 import argparse, json, math, os, re, shutil, subprocess, tempfile
 
@@ -16,6 +19,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument('out')
 ap.add_argument('--helisim', default='target/release/helisim')
 ap.add_argument('--set', action='append', default=[])
+ap.add_argument('--level-set', action='append', default=[], help='PRESET:KEY=VALUE, at that level only')
 ap.add_argument('--report-only', action='store_true')
 a = ap.parse_args()
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -34,7 +38,8 @@ for label, path, extra in cases:
         if (label, p) in done or a.report_only:
             continue
         text = open(os.path.join(root, 'cases', path)).read()
-        lines = ''.join(f'{kv.split("=", 1)[0].strip()} = {kv.split("=", 1)[1].strip()}\n' for kv in a.set)
+        sets = a.set + [kv.split(':', 1)[1] for kv in a.level_set if kv.split(':', 1)[0] == p]
+        lines = ''.join(f'{kv.split("=", 1)[0].strip()} = {kv.split("=", 1)[1].strip()}\n' for kv in sets)
         text = re.sub(r'^\[mesh\]\n', '[mesh]\n' + lines, text, count=1, flags=re.M)
         copy = os.path.join(tmp, os.path.basename(path))
         open(copy, 'w').write(text)
@@ -46,7 +51,8 @@ for label, path, extra in cases:
         wall, kb = proc.stderr.strip().splitlines()[-1].split()
         r = json.load(open(os.path.join(outdir, 'result.json')))
         shutil.rmtree(outdir)  # the VTK output of a fine mesh is a few hundred MB
-        r.update(study_label=label, study_preset=p, study_wall_s=float(wall), study_peak_gb=int(kb) / 1e6)
+        r.update(study_label=label, study_preset=p, study_wall_s=float(wall), study_peak_gb=int(kb) / 1e6,
+                 study_mesh_settings=sets)
         with open(a.out, 'a') as f:
             f.write(json.dumps(r) + '\n')
         done[(label, p)] = r
