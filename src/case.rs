@@ -577,7 +577,6 @@ impl MeshSettings {
             MeshPreset::Standard => Preset::Standard,
             MeshPreset::Fine => Preset::Fine,
         };
-        let helical = tail == meshing::geometry::TailShape::Helical;
         let mut s = MeshSizes::preset_for(preset, tail);
         if let Some(t) = self.tail_size {
             s.tail = t;
@@ -588,11 +587,10 @@ impl MeshSettings {
         s.wall = self.wall_size.unwrap_or(s.wall.min(s.far));
         s.grading = self.grading.unwrap_or(s.grading);
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
-        // The preset's shell for the helical tube, whatever tail form asked for it.
-        let default = MeshSizes::preset(preset).shell.unwrap_or(meshing::shell::Shell::DEFAULT);
-        s.shell = (helical && self.shell_wanted()).then(|| meshing::shell::Shell {
-            ratio: self.shell_ratio.unwrap_or(default.ratio),
-            layers: self.shell_layers.unwrap_or(default.layers),
+        // The preset's shell (the helical tube's only), with each explicit setting in its place.
+        s.shell = s.shell.filter(|_| self.shell_wanted()).map(|preset| meshing::shell::Shell {
+            ratio: self.shell_ratio.unwrap_or(preset.ratio),
+            layers: self.shell_layers.unwrap_or(preset.layers),
             size: self.shell_size,
         });
         s

@@ -134,9 +134,9 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 /// preset), and the default (ratio 2, size factor 1.15) at the standard preset, with 2 layers,
 /// and at the coarse one, with 1 layer, which keeps its prisms' proportions at the coarse preset
 /// where the first did not (55 and 55 of the 55 case files within the angles at the coarse and
-/// standard presets, against 37 and 55; with 2 layers at the coarse preset 5 of 55). A6 guards the offset tube kept off the
-/// swimmer's axis: at `rho` equal to its amplitude its coarse mesh had elements of 4.28 degrees
-/// (`meshing::shell::AXIS_CLEARANCE`).
+/// standard presets, against 37 and 55; with 2 layers at the coarse preset 5 of 55). A6 guards
+/// the offset tube kept off the swimmer's axis: at `rho` equal to its amplitude its coarse mesh
+/// had elements of 4.28 degrees (`meshing::shell::AXIS_CLEARANCE`).
 #[test]
 fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
     let cases = [
