@@ -710,7 +710,14 @@ fn run_case(
             "{tag}      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s; refinement steps, residuals {:?})",
             fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1, fs.solves
         );
-        let row = serde_json::json!({"phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star});
+        // Each phase has a mesh of its own (the tail turned in the lattice), so each row says
+        // what its mesh was: off the axis a phase's mesh can be worse than the first one's.
+        let q = &report.quality;
+        let row = serde_json::json!({
+            "phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star,
+            "tets": q.tets, "min_dihedral_deg": q.min_dihedral, "max_dihedral_deg": q.max_dihedral,
+            "min_curved_jacobian_ratio": q.min_jacobian_ratio,
+        });
         Ok((row, (k == 0).then_some((mesh, report, fs))))
     };
     let mut per_phase = Vec::new();
@@ -729,6 +736,9 @@ fn run_case(
     let (u_avg, u_min, u_max) = stat("U_star");
     let (w_avg, w_min, w_max) = stat("Omega_star");
     let (q_avg, q_min, q_max) = stat("Q_star");
+    // The worst angles over every phase's mesh: the quality the averaged result stands on.
+    let (_, min_dihedral, _) = stat("min_dihedral_deg");
+    let (_, _, max_dihedral) = stat("max_dihedral_deg");
     let phase0 = (fs.u_star, fs.omega_star, fs.q_star);
     fs.u_star = u_avg;
     fs.omega_star = w_avg;
@@ -764,7 +774,7 @@ fn run_case(
         "total_seconds": t0.elapsed().as_secs_f64(), "peak_rss_mb": peak, "threads": rayon::current_num_threads(),
         "mesh_preset": format!("{:?}", case.mesh.preset).to_lowercase(),
         "mesh_sizes": sizes_json(&helisim::swimming::mesh_sizes(case)),
-        "min_dihedral_deg": report.quality.min_dihedral, "max_dihedral_deg": report.quality.max_dihedral,
+        "min_dihedral_deg": min_dihedral, "max_dihedral_deg": max_dihedral,
         "phases": per_phase.len(), "per_phase": per_phase,
         "U_star_min": u_min, "U_star_max": u_max, "Omega_star_min": w_min, "Omega_star_max": w_max,
         "Q_star_min": q_min, "Q_star_max": q_max,

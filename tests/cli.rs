@@ -339,6 +339,34 @@ fn sweep_side_by_side_finishes_with_the_one_at_a_time_numbers() {
     }
     assert_same_up_to_rounding(records[0], records[1], "one case at a time against side by side");
 }
+/// Off the axis each phase is meshed anew; the record's angles must be the worst of those meshes
+/// (they were the first phase's only, which hid a phase mesh of 6.49 degrees: docs/meshing.md).
+#[test]
+fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
+    let dir = crate::util::tempdir();
+    let case = dir.path().join("B3.toml");
+    std::fs::write(&case, cheap_case("channel1-offcenter")).unwrap();
+    let out = dir.path().join("out");
+    // Five phases: on this mesh the ones at 72 and 288 degrees have worse angles than the first.
+    let args = ["run", case.to_str().unwrap(), "--phases", "5", "--json", "--out", out.to_str().unwrap()];
+    let o = helisim_within(&args, std::time::Duration::from_secs(300));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["per_phase"].as_array().unwrap();
+    assert_eq!(rows.len(), 5, "{v}");
+    let field = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k} in {r}"));
+    let lo = rows.iter().map(|r| field(r, "min_dihedral_deg")).fold(f64::INFINITY, f64::min);
+    let hi = rows.iter().map(|r| field(r, "max_dihedral_deg")).fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(field(&v, "min_dihedral_deg"), lo, "{v}");
+    assert_eq!(field(&v, "max_dihedral_deg"), hi, "{v}");
+    // Without a later phase worse than the first this test could not tell the two apart.
+    assert!(lo < field(&rows[0], "min_dihedral_deg"), "the first phase is the worst: {v}");
+    // The record's `tets` is the first phase's, the mesh of flow.vtu.
+    let tets: Vec<f64> = rows.iter().map(|r| field(r, "tets")).collect();
+    assert_eq!(field(&v, "tets"), tets[0], "{v}");
+    assert!(rows.iter().all(|r| field(r, "min_curved_jacobian_ratio") > 0.0), "{v}");
+}
+
 #[test]
 fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
     let dir = crate::util::tempdir();

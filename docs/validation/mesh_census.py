@@ -1,11 +1,15 @@
 """Mesh every case file and print the quality figures the mesh issue asks for.
 
     python3 docs/validation/mesh_census.py [--preset P] [--set KEY=VALUE ...] [--phase DEG]
-                                           [--match TEXT] [--jobs N] [--helisim PATH] [--out FILE]
+                                           [--every-set] [--channel-length L] [--match TEXT]
+                                           [--jobs N] [--helisim PATH] [--out FILE]
 
 Each `cases/channel*/*.toml` is copied to a temporary folder with `[mesh] preset = P` and every
-`--set` line under `[mesh]` (e.g. `--set shell = false` for the isotropic mesh), and `--phase`
-replacing `tail.phase_deg` of the off-axis set only; then `helisim mesh COPY -o x.vtu --json` runs
+`--set` line under `[mesh]` (e.g. `--set shell = false` for the isotropic mesh), `--phase`
+replacing `tail.phase_deg` (of the off-axis set only, unless `--every-set`), and
+`--channel-length` replacing `channel.length`. The last two probe geometries the thesis did not
+use: they move the tail or the background lattice against each other, which tells whether the
+angle targets hold beyond the 55 thesis geometries. Then `helisim mesh COPY -o x.vtu --json` runs
 on it, `--jobs` at a time with one thread each. Prints one row per case file, a summary (how many
 within 8-165 degrees, the tetrahedra's range and how many above 120k, the area errors' ranges),
 and writes the JSON lines to `--out` if given.
@@ -16,6 +20,8 @@ ap = argparse.ArgumentParser()
 ap.add_argument('--preset', default='standard')
 ap.add_argument('--set', action='append', default=[], help='KEY=VALUE under [mesh]')
 ap.add_argument('--phase', type=float, help='tail.phase_deg of the off-axis set')
+ap.add_argument('--every-set', action='store_true', help='--phase for every set, not the off-axis one only')
+ap.add_argument('--channel-length', type=float, help='channel.length of every case file')
 ap.add_argument('--match', help='only the case files whose set/name.toml contains this')
 ap.add_argument('--jobs', type=int, default=2)
 ap.add_argument('--helisim', default='target/release/helisim')
@@ -24,7 +30,7 @@ a = ap.parse_args()
 
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 files = sorted(glob.glob(os.path.join(root, 'cases', 'channel*', '*.toml')))
-if a.phase is not None:
+if a.phase is not None and not a.every_set:
     files = [f for f in files if 'offcenter' in f]
 if a.match:
     files = [f for f in files if a.match in os.path.relpath(f, os.path.join(root, 'cases'))]
@@ -37,6 +43,10 @@ def one(path):
     text = re.sub(r'^preset = .*$', f'preset = "{a.preset}"\n' + extra.rstrip('\n'), text, count=1, flags=re.M)
     if a.phase is not None:
         text = re.sub(r'^phase_deg = .*$', f'phase_deg = {a.phase}', text, count=1, flags=re.M)
+    if a.channel_length is not None:
+        text, n = re.subn(r'^(\[channel\]\nradius = [^\n]*\nlength = )[^\n]*$', rf'\g<1>{a.channel_length}', text,
+                          count=1, flags=re.M)
+        assert n == 1, f'{path}: no [channel] length line'
     name = os.path.basename(os.path.dirname(path)) + '_' + os.path.basename(path)
     copy = os.path.join(tmp, name)
     open(copy, 'w').write(text)
