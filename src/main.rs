@@ -602,6 +602,7 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
         "tail_area": r.tail_area.0, "tail_area_exact": r.tail_area.1, "tail_area_error": et,
         "body_area": r.body_area.0, "body_area_exact": r.body_area.1, "body_area_error": eb,
         "tail_edges_around": r.tail_edges_around, "straight_boundary_edges": r.straight_boundary_edges,
+        "lattice_shift": r.lattice_shift,
         "straightened_edges": r.straightened_edges, "closed_tets_split": r.closed_split, "seconds": r.seconds,
         "shell": r.shell.map(|s| serde_json::json!({
             "ratio": s.ratio, "triangles": s.triangles, "tets": s.tets, "max_rho_kappa": s.rho_kappa,

@@ -118,6 +118,26 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }
 
+/// Off the axis the solver meshes every tail phase, and some phases' meshes on the unshifted
+/// background lattice missed the angle targets (B2 off the axis at 315 degrees, coarse preset:
+/// 7.66..168.00 degrees; 5 of 88 phase meshes at the standard preset, 4 at the coarse one). The
+/// mesher then remakes the mesh on a shifted lattice (`meshing::swimmer::LATTICE_SHIFTS`), and the
+/// mesh it keeps must be within the targets and as valid and exact as any; a mesh within them on
+/// its first lattice keeps it (the same phase at 0 degrees).
+#[test]
+fn phase_meshes_outside_the_angles_are_remade_on_a_shifted_lattice() {
+    let mut c = load("channel1-offcenter", "B2");
+    c.mesh.preset = MeshPreset::Coarse;
+    c.tail.phase_deg = 315.0;
+    let (m, r) = mesh(&c);
+    let misses = check("B2 off-center coarse, 315 degrees", &m, &r);
+    assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
+    assert_ne!(r.lattice_shift, 0.0, "within the targets on the first lattice: this test no longer guards the retry");
+    c.tail.phase_deg = 0.0;
+    let (_, r0) = mesh(&c);
+    assert_eq!(r0.lattice_shift, 0.0, "a mesh within the targets on the first lattice was remade");
+}
+
 /// The tail shell (`meshing::shell`; the helical tube's default since 2026-12-18, `mesh.shell`):
 /// valid and watertight, fewer elements than the isotropic mesh, every vertex of the filament
 /// exactly on the tube, volume and areas within the targets, the shell reaching the rear

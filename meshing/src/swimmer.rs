@@ -14,6 +14,11 @@
 //! 3. **Markers and curved P2.** Each boundary face gets the marker of the nearest surface at its
 //!    centroid; each boundary edge's mid-node is projected onto the surface (or the crease) that
 //!    both of its end vertices lie on.
+//!
+//! (The quality passes and the helical tube's shell follow, docs/meshing.md.) A helical tube's
+//! mesh outside the 8-165 degree targets is made again on the background lattice moved across
+//! the channel by part of a cell ([`LATTICE_SHIFTS`]): where the tail crosses the lattice decides
+//! the few elements that the quality passes cannot mend.
 
 use std::time::Instant;
 
@@ -21,7 +26,7 @@ use rayon::prelude::*;
 
 use crate::bisection::graded_grid_stretched;
 use crate::carving::{carve, CarveStats, FeaturePlane, PlaneSide};
-use crate::flips::{improve_topology, FlipStats};
+use crate::flips::{improve_topology, FlipStats, MAX_DIHEDRAL, MIN_DIHEDRAL};
 use crate::geometry::{SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
 use crate::shell::{Shell, ShellStats};
@@ -60,6 +65,16 @@ pub struct MeshSizes {
 /// cubes (the swimmer's disturbance of the Poiseuille flow decays like `exp(-4.47 x / R)`; one
 /// radius gave the same results with long cells beyond).
 pub const FAR_MARGIN: f64 = 3.0;
+
+/// Shifts of the background lattice's y and z planes, in cells, for the helical tube's mesh: the
+/// first mesh is made on the unshifted lattice, and if it misses the angle targets (8-165
+/// degrees) it is made again on the lattice moved by the next shift, until one is within them;
+/// if none is, the best is kept. Where the tail crosses the lattice decides the few elements the
+/// quality passes cannot mend: off the axis 5 of the 88 phase meshes of the thesis robots missed
+/// at the standard preset and 4 at the coarse one (2026-12-18, docs/meshing.md "Other phases"),
+/// on the unshifted lattice. A mesh within the targets on its first lattice is the one made
+/// before the retries existed.
+pub const LATTICE_SHIFTS: [f64; 4] = [0.0, 0.5, 0.25, 0.75];
 
 /// Growth of the background cells' length along x from one cell to the next beyond the margin.
 pub const FAR_GROWTH: f64 = 1.25;
@@ -207,6 +222,9 @@ pub struct MeshReport {
     pub flips: FlipStats,
     /// The tail shell, if any.
     pub shell: Option<ShellStats>,
+    /// The fraction of a cell by which the background lattice's y and z planes were moved: 0 for
+    /// the first mesh, else the retry's shift ([`LATTICE_SHIFTS`]) whose mesh was kept.
+    pub lattice_shift: f64,
     /// Wall time, seconds.
     pub seconds: f64,
 }
@@ -523,29 +541,30 @@ fn slide_on_filament(mesh: &mut TetMesh, d: &SwimmerDomain, parts: &mut CarvedPa
 pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, MeshReport), MeshError> {
     sizes.check()?;
     let t0 = Instant::now();
-    let (mesh, parts, shell) = match sizes.shell {
-        Some(shell) if d.tail == TailShape::Helical => {
-            // The carved mesh outside the offset tube, at the tail size scaled by the radii (about
-            // the same number of edges around) and by the shell's size factor; the root keeps the
-            // filament's size, where the offset tube meets the rear face.
-            let offset = crate::shell::offset_tube(d, shell)?;
-            let outer_tail = crate::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius)?;
-            let outer_sizes = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes };
-            let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, t0)?;
-            let (mut mesh, mut stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
-            polish_shell(&mut mesh, &mut parts);
-            stats.filament_slides = slide_on_filament(&mut mesh, d, &mut parts);
-            parts.straightened += straighten_inverted(&mut mesh);
-            parts.closed_split += stats.closed_split;
-            (mesh, parts, Some(stats))
+    // The helical tube's mesh is remade on a shifted lattice when it misses the angle targets
+    // (`LATTICE_SHIFTS`); the first mesh within them is kept, else the best of all.
+    let shifts: &[f64] = if d.tail == TailShape::Helical { &LATTICE_SHIFTS } else { &LATTICE_SHIFTS[..1] };
+    let mut best: Option<(f64, f64, MeshQuality, TetMesh, CarvedParts, Option<ShellStats>)> = None;
+    for (k, &shift) in shifts.iter().enumerate() {
+        let built = mesh_on_lattice(d, sizes, shift, t0);
+        // A later attempt that fails outright leaves the earlier ones' best.
+        let (mesh, parts, shell) = match built {
+            Ok(b) => b,
+            Err(e) if k == 0 => return Err(e),
+            Err(_) => continue,
+        };
+        let q = mesh.quality();
+        let score = q.min_dihedral.min((180.0 - q.max_dihedral) * MIN_DIHEDRAL / (180.0 - MAX_DIHEDRAL));
+        let within = q.min_dihedral >= MIN_DIHEDRAL && q.max_dihedral <= MAX_DIHEDRAL;
+        if best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, shift, q, mesh, parts, shell));
         }
-        _ => {
-            let (mesh, parts) = carved_mesh(d, sizes, t0)?;
-            (mesh, parts, None)
+        if within {
+            break;
         }
-    };
-    mesh.check_jacobians()?;
-    let quality = mesh.quality();
+    }
+    let (_, lattice_shift, quality, mesh, parts, shell) =
+        best.expect("the first attempt either meshes or returns its error");
     let edges_around = match shell {
         Some(s) => s.edges_around,
         None => 2.0 * std::f64::consts::PI * d.filament_radius / tail_edge_lengths(&mesh),
@@ -564,9 +583,43 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         smoothing: parts.smoothing,
         flips: parts.flips,
         shell,
+        lattice_shift,
         seconds: t0.elapsed().as_secs_f64(),
     };
     Ok((mesh, report))
+}
+
+/// One mesh of the swimmer on the background lattice with its y and z planes moved by `shift`
+/// cells ([`LATTICE_SHIFTS`]): carved, with the shell if the sizes ask for it, checked.
+fn mesh_on_lattice(
+    d: &SwimmerDomain,
+    sizes: &MeshSizes,
+    shift: f64,
+    t0: Instant,
+) -> Result<(TetMesh, CarvedParts, Option<ShellStats>), MeshError> {
+    let (mesh, parts, shell) = match sizes.shell {
+        Some(shell) if d.tail == TailShape::Helical => {
+            // The carved mesh outside the offset tube, at the tail size scaled by the radii (about
+            // the same number of edges around) and by the shell's size factor; the root keeps the
+            // filament's size, where the offset tube meets the rear face.
+            let offset = crate::shell::offset_tube(d, shell)?;
+            let outer_tail = crate::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius)?;
+            let outer_sizes = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes };
+            let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, shift, t0)?;
+            let (mut mesh, mut stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
+            polish_shell(&mut mesh, &mut parts);
+            stats.filament_slides = slide_on_filament(&mut mesh, d, &mut parts);
+            parts.straightened += straighten_inverted(&mut mesh);
+            parts.closed_split += stats.closed_split;
+            (mesh, parts, Some(stats))
+        }
+        _ => {
+            let (mesh, parts) = carved_mesh(d, sizes, shift, t0)?;
+            (mesh, parts, None)
+        }
+    };
+    mesh.check_jacobians()?;
+    Ok((mesh, parts, shell))
 }
 
 /// What the carving pipeline counted (the report's parts before the shell).
@@ -580,7 +633,12 @@ struct CarvedParts {
 }
 
 /// The background, carving, curving and quality pipeline of the module docs.
-fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(TetMesh, CarvedParts), MeshError> {
+fn carved_mesh(
+    d: &SwimmerDomain,
+    sizes: &MeshSizes,
+    shift: f64,
+    t0: Instant,
+) -> Result<(TetMesh, CarvedParts), MeshError> {
     let mid = d.mid_x();
     let (x_in, x_out) = (mid - 0.5 * d.channel_length, mid + 0.5 * d.channel_length);
     let cell = sizes.far / 3f64.sqrt();
@@ -588,7 +646,14 @@ fn carved_mesh(d: &SwimmerDomain, sizes: &MeshSizes, t0: Instant) -> Result<(Tet
     let xs = x_axis(d, sizes, x_in, x_out, tip);
     let rc = d.channel_radius;
     let n_yz = ((2.0 * rc) / cell).round().max(2.0) as usize;
-    let ys: Vec<f64> = (0..=n_yz).map(|k| -rc + 2.0 * rc * k as f64 / n_yz as f64).collect();
+    // Shifted (a retry, `LATTICE_SHIFTS`), the planes keep their spacing and one more cell
+    // covers the channel: the carving cuts the wall wherever the planes lie.
+    let ys: Vec<f64> = if shift == 0.0 {
+        (0..=n_yz).map(|k| -rc + 2.0 * rc * k as f64 / n_yz as f64).collect()
+    } else {
+        let w = 2.0 * rc / n_yz as f64;
+        (0..=n_yz + 1).map(|k| -rc + w * (k as f64 - 1.0 + shift)).collect()
+    };
     // For the straight cylinder off the channel's axis the z planes still run through the
     // swimmer's axis, as the y planes do: a lattice that is not symmetric about the thin
     // cylinder carves it into rows of wide chords (B3 off the axis: tail area +1.3 %, against
