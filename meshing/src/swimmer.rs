@@ -125,9 +125,11 @@ impl MeshSizes {
     /// down to the filament).
     ///
     /// The grading stays 0.8 with the shell: at 1.0 its two layers would cost B3 and D3 9 % fewer
-    /// elements for +0.08 % in U*, but at 1.0 and 0.9 A4 off the axis keeps a shell element of
+    /// elements for +0.08 % in U*, but at 1.0 and 0.9 A4 off the axis kept a shell element of
     /// 7.24 degrees at the coarse preset (2026-12-18, docs/meshing.md "Layers that refine with
-    /// the preset").
+    /// the preset"). Since the lattice retry ([`LATTICE_SHIFTS`]) that mesh is remade within the
+    /// targets, and at 1.0 every case file and off-axis phase mesh is within them at both
+    /// presets; the default waits for its records (docs/meshing.md, "Other phases").
     ///
     /// The standard tail size, 0.055, realises the same background level at the tail as 0.06,
     /// with which B3's U* is 0.75 % above its Richardson-extrapolated value (0.055: 2.17804e-2
