@@ -61,8 +61,13 @@ pub const MAX_DIHEDRAL: f64 = 165.0;
 /// bound (1 on the bound), `-inf` unless positively oriented. Measured against the bounds, not in
 /// degrees, so that a move never trades a 9-degree small angle for a 167-degree large one.
 pub fn quality(p: [[f64; 3]; 4]) -> f64 {
-    dihedral_range(p)
-        .map_or(f64::NEG_INFINITY, |(lo, hi)| (lo / MIN_DIHEDRAL).min((180.0 - hi) / (180.0 - MAX_DIHEDRAL)))
+    dihedral_range(p).map_or(f64::NEG_INFINITY, |(lo, hi)| bounds_score(lo, hi))
+}
+
+/// [`quality`] of a dihedral range `lo..hi` (degrees): at least 1 exactly when the range is
+/// within the targets. Also scores a whole mesh by its smallest and largest angle.
+pub fn bounds_score(lo: f64, hi: f64) -> f64 {
+    (lo / MIN_DIHEDRAL).min((180.0 - hi) / (180.0 - MAX_DIHEDRAL))
 }
 
 /// A replacement of some tetrahedra by others (vertex ids, positively oriented).

@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use crate::bisection::graded_grid_stretched;
 use crate::carving::{carve, CarveStats, FeaturePlane, PlaneSide};
-use crate::flips::{improve_topology, FlipStats, MAX_DIHEDRAL, MIN_DIHEDRAL};
+use crate::flips::{bounds_score, improve_topology, FlipStats};
 use crate::geometry::{SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
 use crate::shell::{Shell, ShellStats};
@@ -556,8 +556,8 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
             Err(_) => continue,
         };
         let q = mesh.quality();
-        let score = q.min_dihedral.min((180.0 - q.max_dihedral) * MIN_DIHEDRAL / (180.0 - MAX_DIHEDRAL));
-        let within = q.min_dihedral >= MIN_DIHEDRAL && q.max_dihedral <= MAX_DIHEDRAL;
+        let score = bounds_score(q.min_dihedral, q.max_dihedral);
+        let within = score >= 1.0;
         if best.as_ref().is_none_or(|b| score > b.0) {
             best = Some((score, shift, q, mesh, parts, shell));
         }
