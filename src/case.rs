@@ -507,7 +507,8 @@ pub struct MeshSettings {
     /// Explicit largest element size (far from the swimmer; also the background grid).
     #[serde(default)]
     pub far_size: Option<f64>,
-    /// Explicit growth of the size with the distance from a surface.
+    /// Explicit growth of the size with the distance from a surface (unset: the preset's, 1.0
+    /// with the helical tube's shell and [`meshing::swimmer::ISOTROPIC_GRADING`], 0.8, without).
     #[serde(default)]
     pub grading: Option<f64>,
     /// Explicit largest aspect ratio of the far-field cells (long along x; 1 = cubes).
@@ -578,6 +579,9 @@ impl MeshSettings {
             MeshPreset::Fine => Preset::Fine,
         };
         let mut s = MeshSizes::preset_for(preset, tail);
+        if !self.shell_wanted() {
+            s = s.without_shell();
+        }
         if let Some(t) = self.tail_size {
             s.tail = t;
             s.root = t;
@@ -588,7 +592,7 @@ impl MeshSettings {
         s.grading = self.grading.unwrap_or(s.grading);
         s.far_aspect = self.far_aspect.unwrap_or(s.far_aspect);
         // The preset's shell (the helical tube's only), with each explicit setting in its place.
-        s.shell = s.shell.filter(|_| self.shell_wanted()).map(|preset| meshing::shell::Shell {
+        s.shell = s.shell.map(|preset| meshing::shell::Shell {
             ratio: self.shell_ratio.unwrap_or(preset.ratio),
             layers: self.shell_layers.unwrap_or(preset.layers),
             size: self.shell_size,

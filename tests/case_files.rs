@@ -121,6 +121,27 @@ fn out_of_range_ale_settings_name_the_field_and_the_range() {
     assert!(Case::from_toml_str(&off, "off").is_ok());
 }
 
+/// The helical tube's shelled mesh is graded at 1.0 and every mesh without the shell at 0.8
+/// (`meshing::swimmer::ISOTROPIC_GRADING`): `shell = false` must not inherit the shelled mesh's
+/// grading, whose measurements (docs/meshing.md, "The grading of the shelled mesh") hold with the
+/// shell only. An explicit grading replaces either.
+#[test]
+fn only_the_shelled_mesh_takes_the_faster_grading() {
+    use meshing::geometry::TailShape;
+    let with = |section: &str| format!("{MINIMAL_CASE}\n[mesh]\n{section}\n");
+    let sizes = |section: &str, tail| Case::from_toml_str(&with(section), "min").unwrap().mesh.sizes(tail);
+    let shelled = sizes("", TailShape::Helical);
+    assert!(shelled.shell.is_some());
+    assert_eq!(shelled.grading, 1.0);
+    let isotropic = sizes("shell = false", TailShape::Helical);
+    assert_eq!((isotropic.shell, isotropic.grading), (None, meshing::swimmer::ISOTROPIC_GRADING));
+    assert_eq!((isotropic.tail, isotropic.body), (shelled.tail, shelled.body));
+    assert_eq!(sizes("tail_form = \"straight\"", TailShape::Straight).grading, 0.8);
+    assert_eq!(sizes("", TailShape::Sheared).grading, 0.8);
+    assert_eq!(sizes("shell = false\ngrading = 1.2", TailShape::Helical).grading, 1.2);
+    assert_eq!(sizes("grading = 0.6", TailShape::Helical).grading, 0.6);
+}
+
 #[test]
 fn explicit_mesh_sizes_replace_the_presets_and_are_range_checked() {
     let with = |section: &str| format!("{MINIMAL_CASE}\n[mesh]\n{section}\n");

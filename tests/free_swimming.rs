@@ -144,13 +144,13 @@ fn study_level(p: Preset) -> MeshSizes {
 /// Issue 5's mesh-convergence claim: on B3 the three presets (sizes in the ratio 1.5) converge
 /// with an observed order between 1.5 and 5, and the standard preset is within 1 % of the
 /// Richardson-extrapolated U*, Omega*, Q* (docs/validation.md, "Mesh convergence"; on the default
-/// layered shell, with the coarse level's two layers of [`study_level`], +0.26 / +0.18 / +0.32 %
-/// at orders 2.45 / 2.75 / 2.60, 98 s and 4.3 GB, the fine mesh 890k DOFs; with one layer at every
-/// preset +0.50 / +0.27 / +0.50 %; on the isotropic mesh +0.73 / +0.38 / +0.75 %, 930k DOFs and
-/// 7 GB). The presets keep the grading, so this sequence does not refine the elements' growth
+/// layered shell at grading 1.0, with the coarse level's two layers of [`study_level`], +0.22 /
+/// +0.14 / +0.33 % at orders 3.21 / 3.57 / 2.73, 88 s, the fine mesh 799k DOFs; at grading 0.8
+/// +0.26 / +0.18 / +0.32 %; with one layer at every preset +0.50 / +0.27 / +0.50 %; on the
+/// isotropic mesh +0.73 / +0.38 / +0.75 %, 930k DOFs and 7 GB). The presets keep the grading, so this sequence does not refine the elements' growth
 /// away from the surfaces; the next test does.
 #[test]
-#[ignore = "three B3 meshes up to 890k DOFs: about 1.5 minutes, 4.3 GB"]
+#[ignore = "three B3 meshes up to 800k DOFs: about 1.5 minutes, 4 GB"]
 fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
     let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(study_level);
     for (k, (_, off)) in richardson_study(levels).into_iter().enumerate() {
@@ -163,15 +163,16 @@ fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
     }
 }
 
-/// The same study refined uniformly: the grading scales with the sizes too (1.2, 0.8, 0.533), so
+/// The same study refined uniformly: the grading scales with the sizes too (1.5, 1.0, 0.667), so
 /// the elements at a distance from the swimmer refine as well (docs/validation.md, "Uniform
-/// refinement"). Measured on the default layered shell (2026-12-18, seventeenth session): standard
-/// +0.40 / +0.23 / +0.51 % from the extrapolated U*, Omega*, Q* (orders 2.33 / 2.88 / 2.33); with
-/// one layer at every preset +0.61 / +0.29 / +0.65 %; on the isotropic mesh +0.85 / +0.45 /
-/// +0.93 %. The layered and the isotropic families' limits differ by 0.05-0.11 % (0.19-0.42 %
+/// refinement"). Measured on the default layered shell at grading 1.0 (2026-12-18, nineteenth
+/// session): standard +0.41 / +0.23 / +0.56 % from the extrapolated U*, Omega*, Q* (orders 2.98 /
+/// 3.33 / 2.70; 107 s, 5.0 GB); at grading 0.8 +0.40 / +0.23 / +0.51 %; with one layer at every
+/// preset +0.61 / +0.29 / +0.65 %; on the isotropic mesh +0.85 / +0.45 / +0.93 %. The layered and
+/// the isotropic families' limits differ by 0.08-0.17 % (0.05-0.11 % at grading 0.8, 0.19-0.42 %
 /// with one layer).
 #[test]
-#[ignore = "three B3 meshes, 247k tetrahedra the finest: about 2.5 minutes, 6.5 GB"]
+#[ignore = "three B3 meshes, 208k tetrahedra the finest: about 2 minutes, 5 GB"]
 fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
     let levels = [Preset::Coarse, Preset::Standard, Preset::Fine].map(|p| {
         let s = study_level(p);

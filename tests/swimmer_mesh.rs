@@ -119,23 +119,24 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
 }
 
 /// Off the axis the solver meshes every tail phase, and some phases' meshes on the unshifted
-/// background lattice missed the angle targets (B2 off the axis at 315 degrees, coarse preset:
-/// 7.66..168.00 degrees; 5 of 88 phase meshes at the standard preset, 4 at the coarse one). The
-/// mesher then remakes the mesh on a shifted lattice (`meshing::swimmer::LATTICE_SHIFTS`), and the
-/// mesh it keeps must be within the targets and as valid and exact as any; a mesh within them on
-/// its first lattice keeps it (the same phase at 0 degrees).
+/// background lattice missed the angle targets (at grading 0.8 5 of 88 phase meshes at the
+/// standard preset and 4 at the coarse one, B2 at 315 degrees coarse 7.66..168.00 degrees; at the
+/// default grading 1.0 A4 off the axis at its own phase 0, coarse, 7.24 degrees). The mesher then
+/// remakes the mesh on a shifted lattice (`meshing::swimmer::LATTICE_SHIFTS`; A4 is kept at shift
+/// 0.25, 9.00..163.05 degrees), and the mesh it keeps must be within the targets and as valid and
+/// exact as any; a mesh within them on its first lattice keeps it (A4 at 180 degrees).
 #[test]
 fn phase_meshes_outside_the_angles_are_remade_on_a_shifted_lattice() {
-    let mut c = load("channel1-offcenter", "B2");
+    let mut c = load("channel1-offcenter", "A4");
     c.mesh.preset = MeshPreset::Coarse;
-    c.tail.phase_deg = 315.0;
+    c.tail.phase_deg = 0.0;
     let (m, r) = mesh(&c);
-    let misses = check("B2 off-center coarse, 315 degrees", &m, &r);
+    let misses = check("A4 off-center coarse, 0 degrees", &m, &r);
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
     assert_ne!(r.lattice_shift, 0.0, "within the targets on the first lattice: this test no longer guards the retry");
-    c.tail.phase_deg = 0.0;
-    let (_, r0) = mesh(&c);
-    assert_eq!(r0.lattice_shift, 0.0, "a mesh within the targets on the first lattice was remade");
+    c.tail.phase_deg = 180.0;
+    let (_, r180) = mesh(&c);
+    assert_eq!(r180.lattice_shift, 0.0, "a mesh within the targets on the first lattice was remade");
 }
 
 /// The tail shell (`meshing::shell`; the helical tube's default since 2026-12-18, `mesh.shell`):

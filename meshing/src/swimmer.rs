@@ -105,13 +105,19 @@ pub const PRESET_RATIO: f64 = 1.5;
 /// elements outside 8-165 degrees.
 pub const SHELL_LAYERS: [usize; 3] = [1, 2, 3];
 
+/// Grading of the meshes without the shell: the straight cylinder (the ALE method's reference
+/// mesh), the sheared cylinder and the helical tube with `mesh.shell = false`. Their meshes were
+/// verified at 0.8 (docs/ale.md, docs/meshing.md), and the helical tube's grading of 1.0
+/// ([`MeshSizes::preset`]) was measured with the shell only.
+pub const ISOTROPIC_GRADING: f64 = 0.8;
+
 /// The standard preset of the helical tube ([`MeshSizes::preset`] says why these sizes).
 const STANDARD: MeshSizes = MeshSizes {
     tail: 0.055,
     body: 0.25,
     wall: 1.0,
     far: 1.0,
-    grading: 0.8,
+    grading: 1.0,
     root: 0.055,
     far_aspect: 1.0,
     shell: Some(Shell::DEFAULT),
@@ -124,12 +130,13 @@ impl MeshSizes {
     /// filament; the shell's offset tube takes them scaled (`shell: None` meshes isotropically
     /// down to the filament).
     ///
-    /// The grading stays 0.8 with the shell: at 1.0 its two layers would cost B3 and D3 9 % fewer
-    /// elements for +0.08 % in U*, but at 1.0 and 0.9 A4 off the axis kept a shell element of
-    /// 7.24 degrees at the coarse preset (2026-12-18, docs/meshing.md "Layers that refine with
-    /// the preset"). Since the lattice retry ([`LATTICE_SHIFTS`]) that mesh is remade within the
-    /// targets, and at 1.0 every case file and off-axis phase mesh is within them at both
-    /// presets; the default waits for its records (docs/meshing.md, "Other phases").
+    /// The grading is 1.0 with the shell: against 0.8 its two layers cost B3 and D3 9 % fewer
+    /// elements (B3 94 747 against 103 722 tetrahedra) for +0.08 % in U*, and 4 case files
+    /// are above 120k tetrahedra instead of 9 (2026-12-18, docs/meshing.md "The grading of the
+    /// shelled mesh"). At 1.0 A4 off the axis kept a shell element of 7.24 degrees at the
+    /// coarse preset on the first lattice; the lattice retry ([`LATTICE_SHIFTS`]) remakes it
+    /// within the targets, and every case file and off-axis phase mesh is within them at both
+    /// presets. The meshes without the shell keep [`ISOTROPIC_GRADING`].
     ///
     /// The standard tail size, 0.055, realises the same background level at the tail as 0.06,
     /// with which B3's U* is 0.75 % above its Richardson-extrapolated value (0.055: 2.17804e-2
@@ -149,10 +156,16 @@ impl MeshSizes {
     /// into elements of 3.5 degrees.
     pub fn preset_for(p: Preset, tail: TailShape) -> Self {
         match tail {
-            TailShape::Straight => Self::scaled(MeshSizes { tail: 0.065, root: 0.065, shell: None, ..STANDARD }, p),
+            TailShape::Straight => Self::scaled(MeshSizes { tail: 0.065, root: 0.065, ..STANDARD }, p).without_shell(),
             TailShape::Helical => Self::preset(p),
-            TailShape::Sheared => MeshSizes { shell: None, ..Self::preset(p) },
+            TailShape::Sheared => Self::preset(p).without_shell(),
         }
+    }
+
+    /// The same sizes meshed isotropically down to the filament: no shell, and the grading of
+    /// the meshes without it ([`ISOTROPIC_GRADING`]).
+    pub fn without_shell(self) -> Self {
+        MeshSizes { shell: None, grading: ISOTROPIC_GRADING, ..self }
     }
 
     /// `standard` scaled to a preset (all sizes but the far-field cap).
