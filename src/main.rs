@@ -571,10 +571,20 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// The case's mesh; a mesh that misses the mesher's targets (angles, volume and areas; the
+/// presets meet them on every thesis robot, explicit sizes need not) is used, with a warning on
+/// stderr naming each miss.
 fn build_mesh(case: &helisim::case::Case) -> Result<(meshing::TetMesh, meshing::swimmer::MeshReport)> {
     let d = helisim::swimming::domain(case);
-    meshing::swimmer::swimmer_mesh(&d, &helisim::swimming::mesh_sizes(case))
-        .map_err(|e| anyhow::anyhow!("meshing case {}: {e}", case.case.name))
+    let (mesh, report) = meshing::swimmer::swimmer_mesh(&d, &helisim::swimming::mesh_sizes(case))
+        .map_err(|e| anyhow::anyhow!("meshing case {}: {e}", case.case.name))?;
+    for miss in report.target_misses() {
+        eprintln!(
+            "warning: the mesh of {} (tail phase {} deg) misses a target: {miss} (docs/meshing.md)",
+            case.case.name, case.tail.phase_deg
+        );
+    }
+    Ok((mesh, report))
 }
 
 fn write_mesh_files(mesh: &meshing::TetMesh, out: &Path, msh: Option<&Path>) -> Result<()> {
@@ -602,7 +612,7 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
         "tail_area": r.tail_area.0, "tail_area_exact": r.tail_area.1, "tail_area_error": et,
         "body_area": r.body_area.0, "body_area_exact": r.body_area.1, "body_area_error": eb,
         "tail_edges_around": r.tail_edges_around, "straight_boundary_edges": r.straight_boundary_edges,
-        "lattice_shift": r.lattice_shift,
+        "lattice_shift": r.lattice_shift, "target_misses": r.target_misses(),
         "straightened_edges": r.straightened_edges, "closed_tets_split": r.closed_split, "seconds": r.seconds,
         "shell": r.shell.map(|s| serde_json::json!({
             "ratio": s.ratio, "triangles": s.triangles, "tets": s.tets, "max_rho_kappa": s.rho_kappa,
@@ -717,7 +727,7 @@ fn run_case(
         let row = serde_json::json!({
             "phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star,
             "tets": q.tets, "min_dihedral_deg": q.min_dihedral, "max_dihedral_deg": q.max_dihedral,
-            "min_curved_jacobian_ratio": q.min_jacobian_ratio,
+            "min_curved_jacobian_ratio": q.min_jacobian_ratio, "target_misses": report.target_misses(),
         });
         Ok((row, (k == 0).then_some((mesh, report, fs))))
     };

@@ -389,3 +389,31 @@ fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
         assert_same_up_to_rounding(*a, *b, "a phase");
     }
 }
+
+/// A mesh outside the mesher's targets is used but named on stderr and in the statistics: with
+/// `mesh.shell_size = 1.3` A2's tail area is +6.9e-3 (target 5e-3; docs/meshing.md, "The grading
+/// of the shelled mesh"), while its default mesh meets every target and prints no warning.
+#[test]
+fn mesh_outside_the_targets_is_named_in_a_warning() {
+    let dir = tempdir();
+    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
+    assert!(text.contains("\n[mesh]\n"), "A2.toml changed its layout");
+    let coarse_shell = dir.path().join("A2.toml");
+    std::fs::write(&coarse_shell, text.replace("\n[mesh]\n", "\n[mesh]\nshell_size = 1.3\n")).unwrap();
+    for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_shell, Some("tail area error"))] {
+        let out = dir.path().join("x.vtu");
+        let o = helisim(&["mesh", case.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stats: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let misses: Vec<&str> =
+            stats["target_misses"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        match expected {
+            None => assert!(misses.is_empty() && !stderr.contains("warning"), "{misses:?} {stderr}"),
+            Some(what) => {
+                assert!(misses.len() == 1 && misses[0].contains(what), "{misses:?}");
+                assert!(stderr.contains("warning: the mesh of A2") && stderr.contains(what), "{stderr}");
+            }
+        }
+    }
+}

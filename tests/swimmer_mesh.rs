@@ -39,20 +39,7 @@ fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) -> Vec<String> {
     assert!(orphans.is_empty(), "{label}: pressure vertices with every node on the boundary: {orphans:?}");
     // The targets: volume 0.3 %, tail area 0.5 %, body area 0.3 %, dihedral angles
     // 8..165 degrees.
-    let mut misses = Vec::new();
-    if ev.abs() >= 3e-3 {
-        misses.push(format!("{label}: volume error {ev:+.2e}"));
-    }
-    if et.abs() >= 5e-3 {
-        misses.push(format!("{label}: tail area error {et:+.2e}"));
-    }
-    if eb.abs() >= 3e-3 {
-        misses.push(format!("{label}: body area error {eb:+.2e}"));
-    }
-    if q.min_dihedral < 8.0 || q.max_dihedral > 165.0 {
-        misses.push(format!("{label}: dihedral {:.2}..{:.2}", q.min_dihedral, q.max_dihedral));
-    }
-    misses
+    r.target_misses().into_iter().map(|m| format!("{label}: {m}")).collect()
 }
 
 /// Sort a mesh's target misses: the targets are for the helical tube and the straight

@@ -244,10 +244,35 @@ pub struct MeshReport {
     pub seconds: f64,
 }
 
+/// Issue 3's bounds on the geometry errors: fluid volume, tail area, body area (relative).
+pub const GEOMETRY_TARGETS: [(&str, f64); 3] = [("volume", 3e-3), ("tail area", 5e-3), ("body area", 3e-3)];
+
 impl MeshReport {
     /// Relative errors of volume, tail area, body area.
     pub fn errors(&self) -> [f64; 3] {
         [self.volume, self.tail_area, self.body_area].map(|(m, e)| (m - e) / e)
+    }
+
+    /// Issue 3's targets this mesh misses, one line each: dihedral angles within
+    /// [`crate::flips::MIN_DIHEDRAL`]..[`crate::flips::MAX_DIHEDRAL`] degrees, and the errors of
+    /// [`GEOMETRY_TARGETS`]. The presets meet them on every thesis robot (docs/meshing.md);
+    /// explicit sizes need not (A2 with `mesh.shell_size = 1.3`: tail area +6.9e-3).
+    pub fn target_misses(&self) -> Vec<String> {
+        let q = &self.quality;
+        let (lo, hi) = (crate::flips::MIN_DIHEDRAL, crate::flips::MAX_DIHEDRAL);
+        let mut misses = Vec::new();
+        if q.min_dihedral < lo || q.max_dihedral > hi {
+            misses.push(format!(
+                "dihedral angles {:.2}..{:.2} degrees, target {lo}..{hi}",
+                q.min_dihedral, q.max_dihedral
+            ));
+        }
+        for ((name, bound), e) in GEOMETRY_TARGETS.iter().zip(self.errors()) {
+            if e.abs() >= *bound {
+                misses.push(format!("{name} error {e:+.2e}, target within {bound:.0e}"));
+            }
+        }
+        misses
     }
 }
 
