@@ -147,8 +147,8 @@ fn study_level(p: Preset) -> MeshSizes {
 /// layered shell at grading 1.0, with the coarse level's two layers of [`study_level`], +0.22 /
 /// +0.14 / +0.33 % at orders 3.21 / 3.57 / 2.73, 88 s, the fine mesh 799k DOFs; at grading 0.8
 /// +0.26 / +0.18 / +0.32 %; with one layer at every preset +0.50 / +0.27 / +0.50 %; on the
-/// isotropic mesh +0.73 / +0.38 / +0.75 %, 930k DOFs and 7 GB). The presets keep the grading, so this sequence does not refine the elements' growth
-/// away from the surfaces; the next test does.
+/// isotropic mesh +0.73 / +0.38 / +0.75 %, 930k DOFs and 7 GB). The presets keep the grading, so
+/// this sequence does not refine the elements' growth away from the surfaces; the next test does.
 #[test]
 #[ignore = "three B3 meshes up to 800k DOFs: about 1.5 minutes, 4 GB"]
 fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {

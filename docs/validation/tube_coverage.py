@@ -10,7 +10,12 @@ parameter `s` comes from Newton's method on `(x - c(s)) . c'(s) = 0`. Printed: t
 points with `s` in a window against the exact `2 pi r |c'(s)|` integral, and the ratio of P2 area to
 exact area in bins of `(s, phi)` (phi about the centre line from a frame of e_y): 1 where the surface
 is covered once, about 2 where it is covered twice (docs/meshing.md, "The grading of the shelled mesh").
+Also printed, for the faces and nodes with `s` in 0.5..(L - 0.5): the nodes' distance from the centre
+line (the filament radius where they lie on the tube), the faces whose normal out of the fluid
+(oriented by the face's tetrahedron) points away from the centre line, the surface edges not shared
+by exactly two tail faces, and the faces' angular span around the centre line.
 """
+import collections
 import sys
 import meshio
 import numpy as np
@@ -82,3 +87,54 @@ ratio = H / ex
 print(f"bins of 0.02 x 10 degrees: ratio {ratio.min():.2f}..{ratio.max():.2f}, {(ratio > 1.5).sum()} bins above 1.5")
 for i, j in np.argwhere(ratio > 1.5)[:10]:
     print(f"  s {se[i]:.2f}, phi {np.degrees(pe[j]):.0f} deg: {ratio[i, j]:.2f}")
+
+# Nodes, faces, edges and spans away from the root and the tip.
+vs = np.unique(tri)
+Sv = -P[vs, 0]
+for _ in range(30):
+    h = 1e-6
+    g = lambda s: ((P[vs] - c(s)) * dc(s)).sum(-1)
+    gs = g(Sv)
+    Sv = Sv - gs / ((g(Sv + h) - gs) / h)
+s_of = dict(zip(vs, Sv))
+mid = (Sv > 0.5) & (Sv < length - 0.5)
+dist = np.linalg.norm(P[vs] - c(Sv), axis=1)[mid]
+print(f"nodes with s in 0.5..{length - 0.5:.2f}: distance from the centre line {dist.min():.9f}..{dist.max():.9f}")
+tets = [c_.data for c_ in m.cells if c_.type == 'tetra10'][0][:, :4]
+wanted = {tuple(sorted(t[:3])) for t in tri}
+opposite = {}
+for t in tets:
+    for i in range(4):
+        f = tuple(sorted(np.delete(t, i)))
+        if f in wanted:
+            opposite[f] = t[i]
+inner = [t for t in tri if all(0.5 < s_of[v] < length - 0.5 for v in t[:3])]
+away = 0
+for t in inner:
+    a_, b_, c3 = P[t[:3]]
+    nrm = np.cross(b_ - a_, c3 - a_)
+    if nrm @ (P[opposite[tuple(sorted(t[:3]))]] - a_) > 0:
+        nrm = -nrm
+    g3 = (a_ + b_ + c3) / 3
+    sg = np.mean([s_of[v] for v in t[:3]])
+    for _ in range(30):
+        fg = (g3 - c(np.array(sg))) @ dc(np.array(sg))
+        fh = (g3 - c(np.array(sg + 1e-6))) @ dc(np.array(sg + 1e-6))
+        sg -= fg / ((fh - fg) / 1e-6)
+    away += nrm @ (c(np.array(sg)) - g3) <= 0
+edges = collections.Counter(tuple(sorted(e)) for t in tri for e in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+print(f"{len(inner)} faces: {away} facing away from the centre line; surface edges with other than 2 faces: "
+      f"{sum(1 for n_ in edges.values() if n_ != 2)} (the root's rim has 1)")
+spans = []
+for t in inner:
+    x3 = P[t[:3]]
+    s3 = np.array([s_of[v] for v in t[:3]])
+    t3 = dc(s3)
+    t3 /= np.linalg.norm(t3, axis=1)[:, None]
+    n1 = ey - (t3 @ ey)[:, None] * t3
+    n1 /= np.linalg.norm(n1, axis=1)[:, None]
+    v3 = x3 - c(s3)
+    ph = np.sort(np.degrees(np.arctan2((v3 * np.cross(t3, n1)).sum(1), (v3 * n1).sum(1))))
+    spans.append(360 - np.diff(np.concatenate([ph, [ph[0] + 360]])).max())
+spans = np.array(spans)
+print(f"angular span around the centre line: max {spans.max():.1f} degrees, {(spans > 60).sum()} faces above 60")

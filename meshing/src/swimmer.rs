@@ -261,7 +261,8 @@ impl MeshReport {
         let q = &self.quality;
         let (lo, hi) = (crate::flips::MIN_DIHEDRAL, crate::flips::MAX_DIHEDRAL);
         let mut misses = Vec::new();
-        if q.min_dihedral < lo || q.max_dihedral > hi {
+        // The retry's measure (`swimmer_mesh`): below 1 exactly when an angle is outside.
+        if bounds_score(q.min_dihedral, q.max_dihedral) < 1.0 {
             misses.push(format!(
                 "dihedral angles {:.2}..{:.2} degrees, target {lo}..{hi}",
                 q.min_dihedral, q.max_dihedral
