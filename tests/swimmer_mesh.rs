@@ -313,3 +313,23 @@ fn swimmer_mesh_full_sweep() {
     println!("sheared-cylinder meshes off the targets ({}):\n{}", reported.len(), reported.join("\n"));
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
 }
+
+/// `swimmer::shell_on_carved` (public for the volume-fill experiments of `examples/volume_fill.rs`)
+/// is the mesher's own second half: swept onto the mesher's own carved part of the offset tube's
+/// domain, it gives the swimmer mesh node for node.
+#[test]
+fn the_shell_swept_onto_the_carved_part_is_the_swimmer_mesh() {
+    let mut case = load("channel1-center", "B3");
+    case.mesh.preset = MeshPreset::Coarse;
+    let (d, sizes) = (domain(&case), mesh_sizes(&case));
+    let (whole, _) = mesh(&case);
+    let shell = sizes.shell.expect("the coarse preset has a shell");
+    let offset = meshing::shell::offset_tube(&d, shell).unwrap();
+    let outer_tail = meshing::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius).unwrap();
+    let outer = meshing::swimmer::MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..sizes };
+    let (carved, _) = swimmer_mesh(&offset.domain, &outer).unwrap();
+    let (swept, _) = meshing::swimmer::shell_on_carved(&carved, &offset, &d, shell.layers).unwrap();
+    assert_eq!(swept.tets, whole.tets);
+    assert_eq!(swept.points, whole.points);
+    assert_eq!(swept.faces, whole.faces);
+}

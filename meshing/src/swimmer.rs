@@ -647,11 +647,7 @@ fn mesh_on_lattice(
             let outer_tail = crate::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius)?;
             let outer_sizes = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes };
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, shift, t0)?;
-            let (mut mesh, mut stats) = crate::shell::add_shell(&outer, &offset, d, shell.layers)?;
-            polish_shell(&mut mesh, &mut parts);
-            stats.filament_slides = slide_on_filament(&mut mesh, d, &mut parts);
-            parts.straightened += straighten_inverted(&mut mesh);
-            parts.closed_split += stats.closed_split;
+            let (mesh, stats) = sweep_and_polish(&outer, &offset, d, shell.layers, &mut parts)?;
             (mesh, parts, Some(stats))
         }
         _ => {
@@ -663,7 +659,39 @@ fn mesh_on_lattice(
     Ok((mesh, parts, shell))
 }
 
+/// The shell swept onto `outer`, a mesh of `offset`'s domain with the offset tube marked
+/// [`markers::TAIL`], and the passes that follow the sweep in [`swimmer_mesh`] (polish, filament
+/// slides, straightening of inverted curved elements): the mesh of `d`'s fluid. Public for
+/// experiments that bring the carved part from elsewhere (`examples/volume_fill.rs`).
+pub fn shell_on_carved(
+    outer: &TetMesh,
+    offset: &crate::shell::OffsetTube,
+    d: &SwimmerDomain,
+    layers: usize,
+) -> Result<(TetMesh, ShellStats), MeshError> {
+    let mut parts = CarvedParts::default();
+    let (mesh, stats) = sweep_and_polish(outer, offset, d, layers, &mut parts)?;
+    mesh.check_jacobians()?;
+    Ok((mesh, stats))
+}
+
+fn sweep_and_polish(
+    outer: &TetMesh,
+    offset: &crate::shell::OffsetTube,
+    d: &SwimmerDomain,
+    layers: usize,
+    parts: &mut CarvedParts,
+) -> Result<(TetMesh, ShellStats), MeshError> {
+    let (mut mesh, mut stats) = crate::shell::add_shell(outer, offset, d, layers)?;
+    polish_shell(&mut mesh, parts);
+    stats.filament_slides = slide_on_filament(&mut mesh, d, parts);
+    parts.straightened += straighten_inverted(&mut mesh);
+    parts.closed_split += stats.closed_split;
+    Ok((mesh, stats))
+}
+
 /// What the carving pipeline counted (the report's parts before the shell).
+#[derive(Default)]
 struct CarvedParts {
     straight_edges: usize,
     straightened: usize,

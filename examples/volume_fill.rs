@@ -1,0 +1,97 @@
+//! The volume fill of a shelled swimmer mesh, measured against another mesher's (docs/meshing.md,
+//! "What a Delaunay fill would save"; the records in docs/validation/volume-fill-2026-12-21/).
+//!
+//! `cargo run --release --example volume_fill -- carve CASE OUT.msh` writes the carved part of the
+//! case's mesh (everything outside the shell's offset tube) as gmsh MSH 4.1, for
+//! `docs/validation/delaunay_packing.py`, which fills the same boundary with gmsh.
+//!
+//! `cargo run --release --example volume_fill -- swim CASE CARVED.msh` reads a carved part (this
+//! mesher's, or gmsh's fill of the same boundary), sweeps the shell onto it with the mesher's own
+//! passes (`swimmer::shell_on_carved`: sweep, polish, filament slides, straightening of inverted
+//! curved elements) and solves the free-swimming problem on the result (the tail at the case's
+//! phase), so that two fills compare like with like.
+use meshing::shell::{offset_tube, offset_tube_size};
+use meshing::swimmer::{shell_on_carved, swimmer_mesh, MeshSizes};
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    if a.len() != 3 || !["carve", "swim"].contains(&a[0].as_str()) {
+        eprintln!("usage: volume_fill (carve|swim) CASE.toml FILE.msh");
+        std::process::exit(2);
+    }
+    let case = helisim::case::Case::load(std::path::Path::new(&a[1])).unwrap_or_else(|e| panic!("{e}"));
+    let d = helisim::swimming::domain(&case);
+    let chi = case.tail.helix().handedness().chi();
+    let sizes = helisim::swimming::mesh_sizes(&case);
+    let shell = sizes.shell.expect("a helical tube with its shell (the default)");
+    let offset = offset_tube(&d, shell).unwrap();
+    if a[0] == "carve" {
+        // The sizes `swimmer_mesh` gives the carved part of a shelled mesh.
+        let outer_tail = offset_tube_size(&offset, shell, sizes.tail, d.filament_radius).unwrap();
+        let outer = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..sizes };
+        let (m, r) = swimmer_mesh(&offset.domain, &outer).unwrap();
+        println!(
+            "carved part: {} tets, ratio {}, offset tube size {outer_tail:.4}, dihedral {:.2}..{:.2}",
+            r.quality.tets, offset.ratio, r.quality.min_dihedral, r.quality.max_dihedral
+        );
+        std::fs::write(&a[2], meshing::gmsh::write_msh(&m)).unwrap();
+        return;
+    }
+    let carved = read_unchecked(&std::fs::read_to_string(&a[2]).unwrap());
+    carved.check_topology().unwrap();
+    let cq = carved.quality();
+    let (mesh, stats) = shell_on_carved(&carved, &offset, &d, shell.layers).unwrap();
+    mesh.check_topology().unwrap();
+    let q = mesh.quality();
+    let fs = helisim::swimming::free_swimming(&mesh, chi).unwrap();
+    println!(
+        "{}: carved {} tets ({:.2}..{:.2} deg, curved Jacobian ratio as read {:.3}), shell {} tets, total {} tets, \
+         {} DOFs, dihedral {:.2}..{:.2}, min curved Jacobian ratio {:.3}, volume {:.6}, tail area {:.6}; \
+         U* {:.6e} Omega* {:.6e} Q* {:.6e}; refinement steps {:?}",
+        a[2],
+        cq.tets,
+        cq.min_dihedral,
+        cq.max_dihedral,
+        cq.min_jacobian_ratio,
+        stats.tets,
+        q.tets,
+        fs.dofs.0,
+        q.min_dihedral,
+        q.max_dihedral,
+        q.min_jacobian_ratio,
+        mesh.volume(),
+        mesh.area(meshing::mesh::markers::TAIL),
+        fs.u_star,
+        fs.omega_star,
+        fs.q_star,
+        fs.solves.iter().map(|s| s.0).collect::<Vec<_>>()
+    );
+}
+
+/// The MSH 4.1 layout of `meshing::gmsh::write_msh` (and of `delaunay_packing.py`), read without
+/// the curved-Jacobian check: another mesher's flat elements on a curved boundary can invert,
+/// and `shell_on_carved` straightens those as the mesher does its own.
+fn read_unchecked(text: &str) -> meshing::TetMesh {
+    let lines: Vec<&str> = text.lines().collect();
+    let at = |tag: &str| lines.iter().position(|l| l.trim() == tag).expect(tag);
+    let nums = |l: &str| l.split_whitespace().map(|w| w.parse::<f64>().unwrap()).collect::<Vec<f64>>();
+    let n = nums(lines[at("$Nodes") + 1])[1] as usize;
+    let first = at("$Nodes") + 3 + n;
+    let points: Vec<[f64; 3]> = lines[first..first + n].iter().map(|l| nums(l)).map(|x| [x[0], x[1], x[2]]).collect();
+    let (mut tets, mut tris) = (Vec::new(), Vec::new());
+    let mut k = at("$Elements") + 2;
+    while lines[k].trim() != "$EndElements" {
+        let b = nums(lines[k]);
+        let (entity, kind, count) = (b[1] as u8, b[2] as usize, b[3] as usize);
+        for l in &lines[k + 1..k + 1 + count] {
+            let e: Vec<u32> = nums(l).iter().skip(1).map(|&v| v as u32 - 1).collect();
+            match kind {
+                11 => tets.push([e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[9], e[8]]),
+                9 => tris.push(([e[0], e[1], e[2]], entity)),
+                _ => {}
+            }
+        }
+        k += count + 1;
+    }
+    meshing::TetMesh::from_quadratic_unchecked(points, tets, &tris).unwrap()
+}
