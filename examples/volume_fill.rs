@@ -10,8 +10,8 @@
 //! passes (`swimmer::shell_on_carved`: sweep, polish, filament slides, straightening of inverted
 //! curved elements) and solves the free-swimming problem on the result (the tail at the case's
 //! phase), so that two fills compare like with like.
-use meshing::shell::{offset_tube, offset_tube_size};
-use meshing::swimmer::{shell_on_carved, swimmer_mesh, MeshSizes};
+use meshing::shell::offset_tube;
+use meshing::swimmer::{carved_part_sizes, shell_on_carved, swimmer_mesh};
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
@@ -26,18 +26,18 @@ fn main() {
     let shell = sizes.shell.expect("a helical tube with its shell (the default)");
     let offset = offset_tube(&d, shell).unwrap();
     if a[0] == "carve" {
-        // The sizes `swimmer_mesh` gives the carved part of a shelled mesh.
-        let outer_tail = offset_tube_size(&offset, shell, sizes.tail, d.filament_radius).unwrap();
-        let outer = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..sizes };
+        let outer = carved_part_sizes(&offset, &sizes, d.filament_radius).unwrap();
         let (m, r) = swimmer_mesh(&offset.domain, &outer).unwrap();
         println!(
-            "carved part: {} tets, ratio {}, offset tube size {outer_tail:.4}, dihedral {:.2}..{:.2}",
-            r.quality.tets, offset.ratio, r.quality.min_dihedral, r.quality.max_dihedral
+            "carved part: {} tets, ratio {}, offset tube size {:.4}, dihedral {:.2}..{:.2}",
+            r.quality.tets, offset.ratio, outer.tail, r.quality.min_dihedral, r.quality.max_dihedral
         );
         std::fs::write(&a[2], meshing::gmsh::write_msh(&m)).unwrap();
         return;
     }
-    let carved = read_unchecked(&std::fs::read_to_string(&a[2]).unwrap());
+    // Unchecked: another mesher's flat elements on a curved boundary can invert, and
+    // `shell_on_carved` straightens those as the mesher does its own.
+    let carved = meshing::gmsh::read_msh_unchecked(&std::fs::read_to_string(&a[2]).unwrap()).unwrap();
     carved.check_topology().unwrap();
     let cq = carved.quality();
     let (mesh, stats) = shell_on_carved(&carved, &offset, &d, shell.layers).unwrap();
@@ -66,32 +66,4 @@ fn main() {
         fs.q_star,
         fs.solves.iter().map(|s| s.0).collect::<Vec<_>>()
     );
-}
-
-/// The MSH 4.1 layout of `meshing::gmsh::write_msh` (and of `delaunay_packing.py`), read without
-/// the curved-Jacobian check: another mesher's flat elements on a curved boundary can invert,
-/// and `shell_on_carved` straightens those as the mesher does its own.
-fn read_unchecked(text: &str) -> meshing::TetMesh {
-    let lines: Vec<&str> = text.lines().collect();
-    let at = |tag: &str| lines.iter().position(|l| l.trim() == tag).expect(tag);
-    let nums = |l: &str| l.split_whitespace().map(|w| w.parse::<f64>().unwrap()).collect::<Vec<f64>>();
-    let n = nums(lines[at("$Nodes") + 1])[1] as usize;
-    let first = at("$Nodes") + 3 + n;
-    let points: Vec<[f64; 3]> = lines[first..first + n].iter().map(|l| nums(l)).map(|x| [x[0], x[1], x[2]]).collect();
-    let (mut tets, mut tris) = (Vec::new(), Vec::new());
-    let mut k = at("$Elements") + 2;
-    while lines[k].trim() != "$EndElements" {
-        let b = nums(lines[k]);
-        let (entity, kind, count) = (b[1] as u8, b[2] as usize, b[3] as usize);
-        for l in &lines[k + 1..k + 1 + count] {
-            let e: Vec<u32> = nums(l).iter().skip(1).map(|&v| v as u32 - 1).collect();
-            match kind {
-                11 => tets.push([e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[9], e[8]]),
-                9 => tris.push(([e[0], e[1], e[2]], entity)),
-                _ => {}
-            }
-        }
-        k += count + 1;
-    }
-    meshing::TetMesh::from_quadratic_unchecked(points, tets, &tris).unwrap()
 }

@@ -325,8 +325,7 @@ fn the_shell_swept_onto_the_carved_part_is_the_swimmer_mesh() {
     let (whole, _) = mesh(&case);
     let shell = sizes.shell.expect("the coarse preset has a shell");
     let offset = meshing::shell::offset_tube(&d, shell).unwrap();
-    let outer_tail = meshing::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius).unwrap();
-    let outer = meshing::swimmer::MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..sizes };
+    let outer = meshing::swimmer::carved_part_sizes(&offset, &sizes, d.filament_radius).unwrap();
     let (carved, _) = swimmer_mesh(&offset.domain, &outer).unwrap();
     let (swept, _) = meshing::swimmer::shell_on_carved(&carved, &offset, &d, shell.layers).unwrap();
     assert_eq!(swept.tets, whole.tets);

@@ -110,6 +110,21 @@ impl std::error::Error for MshError {}
 
 /// Parse MSH 4.1 ASCII text into a mesh.
 pub fn read_msh(text: &str) -> Result<TetMesh, MshError> {
+    let (points, tets, marked) = parse_msh(text)?;
+    TetMesh::from_quadratic(points, tets, &marked).map_err(MshError::Mesh)
+}
+
+/// [`read_msh`] without the curved-Jacobian check, for a mesh whose inverted curved elements the
+/// caller repairs (another mesher's flat elements on a curved boundary can invert; the swimmer
+/// mesher's passes after the shell straighten them, `swimmer::shell_on_carved`).
+pub fn read_msh_unchecked(text: &str) -> Result<TetMesh, MshError> {
+    let (points, tets, marked) = parse_msh(text)?;
+    TetMesh::from_quadratic_unchecked(points, tets, &marked).map_err(MshError::Mesh)
+}
+
+/// Nodes, 10-node tetrahedra (VTK order) and marked triangles of MSH 4.1 ASCII text.
+#[allow(clippy::type_complexity)]
+fn parse_msh(text: &str) -> Result<(Vec<[f64; 3]>, Vec<[u32; 10]>, Vec<([u32; 3], Marker)>), MshError> {
     let fmt = |m: &str| MshError::Format(m.to_string());
     let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
     let mut surface_group: HashMap<i64, i64> = HashMap::new();
@@ -216,7 +231,7 @@ pub fn read_msh(text: &str) -> Result<TetMesh, MshError> {
             Ok((t, m))
         })
         .collect::<Result<_, MshError>>()?;
-    TetMesh::from_quadratic(points, tets, &marked).map_err(MshError::Mesh)
+    Ok((points, tets, marked))
 }
 
 #[cfg(test)]
@@ -235,6 +250,21 @@ mod tests {
             assert!((back.area(marker) - m.area(marker)).abs() < 1e-12);
         }
         back.check_topology().unwrap();
+    }
+
+    #[test]
+    fn an_inverted_curved_element_is_refused_unless_read_unchecked() {
+        let mut m = structured::pipe(1.0, 0.0, 2.0, 4, 3).unwrap();
+        // Push one tetrahedron's first edge node far across the element.
+        let t = m.tets[0];
+        let (a, b, mid) = (m.points[t[0] as usize], m.points[t[1] as usize], t[4] as usize);
+        let c = m.points[t[3] as usize];
+        m.points[mid] = std::array::from_fn(|k| 0.5 * (a[k] + b[k]) + 4.0 * (c[k] - 0.5 * (a[k] + b[k])));
+        let text = write_msh(&m);
+        assert!(matches!(read_msh(&text), Err(MshError::Mesh(MeshError::InvertedCurved { .. }))));
+        let back = read_msh_unchecked(&text).unwrap();
+        assert_eq!(back.tets.len(), m.tets.len());
+        assert!(back.quality().min_jacobian_ratio <= 0.0);
     }
 
     #[test]

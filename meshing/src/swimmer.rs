@@ -644,8 +644,7 @@ fn mesh_on_lattice(
             // the same number of edges around) and by the shell's size factor; the root keeps the
             // filament's size, where the offset tube meets the rear face.
             let offset = crate::shell::offset_tube(d, shell)?;
-            let outer_tail = crate::shell::offset_tube_size(&offset, shell, sizes.tail, d.filament_radius)?;
-            let outer_sizes = MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes };
+            let outer_sizes = carved_part_sizes(&offset, sizes, d.filament_radius)?;
             let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, shift, t0)?;
             let (mesh, stats) = sweep_and_polish(&outer, &offset, d, shell.layers, &mut parts)?;
             (mesh, parts, Some(stats))
@@ -657,6 +656,18 @@ fn mesh_on_lattice(
     };
     mesh.check_jacobians()?;
     Ok((mesh, parts, shell))
+}
+
+/// The sizes of the carved part of a shelled mesh (the fluid outside `offset`'s tube): the tail
+/// size scaled to the offset tube (about the same number of edges around), no shell of its own.
+pub fn carved_part_sizes(
+    offset: &crate::shell::OffsetTube,
+    sizes: &MeshSizes,
+    filament_radius: f64,
+) -> Result<MeshSizes, MeshError> {
+    let shell = sizes.shell.ok_or_else(|| MeshError::Parameter("the sizes have no shell".into()))?;
+    let outer_tail = crate::shell::offset_tube_size(offset, shell, sizes.tail, filament_radius)?;
+    Ok(MeshSizes { tail: outer_tail.min(sizes.far), shell: None, ..*sizes })
 }
 
 /// The shell swept onto `outer`, a mesh of `offset`'s domain with the offset tube marked
