@@ -571,6 +571,11 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// Relative inlet-outlet flux imbalance above which `run` warns: valid meshes balance to about
+/// 1e-12 (the solver's residual); A2 with `mesh.shell_size = 1.3`, whose tail surface covers
+/// spots twice (tail area +0.69 %), loses 2.0e-3.
+const FLUX_IMBALANCE_WARNING: f64 = 1e-6;
+
 /// The case's mesh; a mesh that misses the mesher's targets (angles, volume and areas; the
 /// presets meet them on every thesis robot, explicit sizes need not) is used, with a warning on
 /// stderr naming each miss.
@@ -721,11 +726,19 @@ fn run_case(
             "{tag}      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s; refinement steps, residuals {:?})",
             fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1, fs.solves
         );
+        if fs.flux_imbalance.abs() > FLUX_IMBALANCE_WARNING {
+            eprintln!(
+                "warning: the flow on the mesh of {} (tail phase {phase} deg) loses {:.2e} of its flux between the inlet \
+                 and the outlet, which a valid mesh does not: does the tail surface cover itself twice? (docs/meshing.md)",
+                case.case.name, fs.flux_imbalance.abs()
+            );
+        }
         // Each phase has a mesh of its own (the tail turned in the lattice), so each row says
         // what its mesh was: off the axis a phase's mesh can be worse than the first one's.
         let q = &report.quality;
         let row = serde_json::json!({
             "phase_deg": phase, "U_star": fs.u_star, "Omega_star": fs.omega_star, "Q_star": fs.q_star,
+            "flux_imbalance": fs.flux_imbalance,
             "tets": q.tets, "min_dihedral_deg": q.min_dihedral, "max_dihedral_deg": q.max_dihedral,
             "min_curved_jacobian_ratio": q.min_jacobian_ratio, "target_misses": report.target_misses(),
         });

@@ -141,6 +141,11 @@ pub struct FreeSwimming {
     pub seconds: (f64, f64),
     /// Refinement steps and final relative residual of the three solves.
     pub solves: Vec<(usize, f64)>,
+    /// `(Q_inlet + Q_outlet) / max |Q|`: the flow the discrete field loses between the inlet and
+    /// the outlet. With the constants in the P1 pressure space the boundary fluxes of a solution
+    /// sum to zero, so on a valid mesh this is at the solver's precision; a tail surface that
+    /// covers itself twice (docs/meshing.md, "The grading of the shelled mesh") breaks that.
+    pub flux_imbalance: f64,
     /// The lab-frame flow of the free-swimming state at the mesh nodes.
     #[serde(skip)]
     pub flow: NodalFlow,
@@ -265,11 +270,13 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
     let flow = nodal_flow(mesh, &stokes.dofs(), &values);
     let combined = StokesSolution { values, residual: Vec::new(), stats: sols[0].stats };
     let q = stokes.flux(&combined, markers::OUTLET);
+    let q_in = stokes.flux(&combined, markers::INLET);
+    let flux_imbalance = (q_in + q) / q_in.abs().max(q.abs()).max(f64::MIN_POSITIVE);
     // A discretisation indicator for the far field (docs/meshing.md, "Long far-field cells"): the
     // weak flux through four cross-sections, which a locally conservative field would share
     // with the outlet.
     if std::env::var("HELISIM_FLUX_DEBUG").is_ok() {
-        let inlet = stokes.flux(&combined, markers::INLET);
+        let inlet = q_in;
         let (lo, hi) =
             mesh.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
         let sections: Vec<(f64, f64)> = [0.15, 0.3, 0.7, 0.85]
@@ -290,6 +297,7 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
         u_star: u,
         omega_star: -w * sign,
         q_star: q,
+        flux_imbalance,
         tail_rate,
         unit_loads: [reaction[0], reaction[1], reaction[2]],
         loads,

@@ -365,6 +365,29 @@ fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
     let tets: Vec<f64> = rows.iter().map(|r| field(r, "tets")).collect();
     assert_eq!(field(&v, "tets"), tets[0], "{v}");
     assert!(rows.iter().all(|r| field(r, "min_curved_jacobian_ratio") > 0.0), "{v}");
+    // Valid meshes keep the flow: the inlet's flux leaves through the outlet.
+    assert!(rows.iter().all(|r| field(r, "flux_imbalance").abs() < 1e-8), "{v}");
+}
+
+/// A tail surface that covers spots twice (A2 with `mesh.shell_size = 1.3`, docs/meshing.md) makes
+/// a flow that loses flux between the inlet and the outlet; `run` says so, and records it per phase.
+#[test]
+fn run_on_a_folded_tail_surface_warns_of_the_lost_flux() {
+    let dir = crate::util::tempdir();
+    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
+    assert!(text.contains("\n[mesh]\n") && text.contains("vtk = true"), "A2.toml changed its layout");
+    let case = dir.path().join("A2.toml");
+    let folded = text.replace("\n[mesh]\n", "\n[mesh]\nshell_size = 1.3\n").replace("vtk = true", "vtk = false");
+    std::fs::write(&case, folded).unwrap();
+    let out = dir.path().join("out");
+    let args = ["run", case.to_str().unwrap(), "--json", "--out", out.to_str().unwrap()];
+    let o = helisim_within(&args, std::time::Duration::from_secs(300));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let imbalance = v["per_phase"][0]["flux_imbalance"].as_f64().unwrap();
+    assert!(imbalance.abs() > 1e-4, "{v}");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("warning: the flow on the mesh of A2") && stderr.contains("between the inlet"), "{stderr}");
 }
 
 #[test]
