@@ -571,9 +571,10 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// Relative inlet-outlet flux imbalance above which `run` warns: valid meshes balance to about
-/// 1e-12 (the solver's residual); A2 with `mesh.shell_size = 1.3`, whose tail surface covers
-/// spots twice (tail area +0.69 %), loses 2.0e-3.
+/// Relative inlet-outlet flux imbalance above which `run` warns: valid meshes balance to the
+/// solver's precision (at most 1.5e-9 over the 31-case sweep's 64 phase solves, docs/validation.md);
+/// A2 with `mesh.shell_size = 1.3`, whose tail surface covers spots twice (tail area +0.69 %),
+/// loses 2.0e-3.
 const FLUX_IMBALANCE_WARNING: f64 = 1e-6;
 
 /// The case's mesh; a mesh that misses the mesher's targets (angles, volume and areas; the

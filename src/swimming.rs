@@ -276,7 +276,6 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
     // weak flux through four cross-sections, which a locally conservative field would share
     // with the outlet.
     if std::env::var("HELISIM_FLUX_DEBUG").is_ok() {
-        let inlet = q_in;
         let (lo, hi) =
             mesh.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
         let sections: Vec<(f64, f64)> = [0.15, 0.3, 0.7, 0.85]
@@ -286,7 +285,7 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
                 (c, stokes.flux_at(&combined, c, 3.0))
             })
             .collect();
-        eprintln!("flux: outlet {q:.6e} inlet {inlet:.6e} sections {sections:?}");
+        eprintln!("flux: outlet {q:.6e} inlet {q_in:.6e} sections {sections:?}");
     }
     let loads = reaction[0].scaled(u).add(&reaction[1].scaled(w)).add(&reaction[2].scaled(tail_rate));
     // The tail's load is balanced by the motor: the motor torque on the tail is -T_tail.

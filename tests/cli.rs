@@ -374,11 +374,7 @@ fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
 #[test]
 fn run_on_a_folded_tail_surface_warns_of_the_lost_flux() {
     let dir = crate::util::tempdir();
-    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
-    assert!(text.contains("\n[mesh]\n") && text.contains("vtk = true"), "A2.toml changed its layout");
-    let case = dir.path().join("A2.toml");
-    let folded = text.replace("\n[mesh]\n", "\n[mesh]\nshell_size = 1.3\n").replace("vtk = true", "vtk = false");
-    std::fs::write(&case, folded).unwrap();
+    let case = a2_with_shell_size_1_3(dir.path());
     let out = dir.path().join("out");
     let args = ["run", case.to_str().unwrap(), "--json", "--out", out.to_str().unwrap()];
     let o = helisim_within(&args, std::time::Duration::from_secs(300));
@@ -413,16 +409,24 @@ fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
     }
 }
 
+/// A2 with `mesh.shell_size = 1.3` (its tail surface covers spots twice, tail area +6.9e-3;
+/// docs/meshing.md, "The grading of the shelled mesh"), without VTK output, written into `dir`.
+fn a2_with_shell_size_1_3(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
+    assert!(text.contains("\n[mesh]\n") && text.contains("vtk = true"), "A2.toml changed its layout");
+    let case = dir.join("A2.toml");
+    let coarse_shell = text.replace("\n[mesh]\n", "\n[mesh]\nshell_size = 1.3\n").replace("vtk = true", "vtk = false");
+    std::fs::write(&case, coarse_shell).unwrap();
+    case
+}
+
 /// A mesh outside the mesher's targets is used but named on stderr and in the statistics: with
 /// `mesh.shell_size = 1.3` A2's tail area is +6.9e-3 (target 5e-3; docs/meshing.md, "The grading
 /// of the shelled mesh"), while its default mesh meets every target and prints no warning.
 #[test]
 fn mesh_outside_the_targets_is_named_in_a_warning() {
     let dir = tempdir();
-    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
-    assert!(text.contains("\n[mesh]\n"), "A2.toml changed its layout");
-    let coarse_shell = dir.path().join("A2.toml");
-    std::fs::write(&coarse_shell, text.replace("\n[mesh]\n", "\n[mesh]\nshell_size = 1.3\n")).unwrap();
+    let coarse_shell = a2_with_shell_size_1_3(dir.path());
     for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_shell, Some("tail area error"))] {
         let out = dir.path().join("x.vtu");
         let o = helisim(&["mesh", case.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
