@@ -573,9 +573,22 @@ fn run(cli: Cli) -> Result<()> {
 
 /// Relative inlet-outlet flux imbalance above which `run` warns: valid meshes balance to the
 /// solver's precision (at most 1.5e-9 over the 31-case sweep's 64 phase solves, docs/validation.md);
-/// A2 with `mesh.shell_size = 1.3`, whose tail surface covers spots twice (tail area +0.69 %),
-/// loses 2.0e-3.
+/// A2 with `mesh.shell_size = 1.3`, whose tail surface covered spots twice (tail area +0.69 %)
+/// until the shell's fold was mended (2026-12-22), lost 2.0e-3.
 const FLUX_IMBALANCE_WARNING: f64 = 1e-6;
+
+/// The warning `run` prints for a phase whose flow loses more than [`FLUX_IMBALANCE_WARNING`] of
+/// its flux between the inlet and the outlet (`FreeSwimming::flux_imbalance`), if it does.
+fn flux_warning(case: &str, phase_deg: f64, imbalance: f64) -> Option<String> {
+    (imbalance.abs() > FLUX_IMBALANCE_WARNING).then(|| {
+        format!(
+            "warning: the flow on the mesh of {case} (tail phase {phase_deg} deg) loses {:.2e} of its flux between the \
+             inlet and the outlet, which a valid mesh does not: does the tail surface cover itself twice? \
+             (docs/meshing.md)",
+            imbalance.abs()
+        )
+    })
+}
 
 /// The case's mesh; a mesh that misses the mesher's targets (angles, volume and areas; the
 /// presets meet them on every thesis robot, explicit sizes need not) is used, with a warning on
@@ -727,12 +740,8 @@ fn run_case(
             "{tag}      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s + {:.1} s; refinement steps, residuals {:?})",
             fs.u_star, fs.omega_star, fs.q_star, fs.seconds.0, fs.seconds.1, fs.solves
         );
-        if fs.flux_imbalance.abs() > FLUX_IMBALANCE_WARNING {
-            eprintln!(
-                "warning: the flow on the mesh of {} (tail phase {phase} deg) loses {:.2e} of its flux between the inlet \
-                 and the outlet, which a valid mesh does not: does the tail surface cover itself twice? (docs/meshing.md)",
-                case.case.name, fs.flux_imbalance.abs()
-            );
+        if let Some(warning) = flux_warning(&case.case.name, phase, fs.flux_imbalance) {
+            eprintln!("{warning}");
         }
         // Each phase has a mesh of its own (the tail turned in the lattice), so each row says
         // what its mesh was: off the axis a phase's mesh can be worse than the first one's.
@@ -1124,4 +1133,21 @@ fn peak_rss_mb() -> f64 {
             s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
         })
         .map_or(0.0, |kb| kb / 1024.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The flux check's threshold sits between the sweep's largest imbalance (1.5e-9) and the
+    /// folded A2 mesh's (2.0e-3, before the fold was mended), either sign.
+    #[test]
+    fn flux_warning_names_the_case_phase_and_loss_above_the_threshold_only() {
+        assert_eq!(flux_warning("B3", 0.0, 1.5e-9), None);
+        assert_eq!(flux_warning("B3", 0.0, -9e-7), None);
+        for loss in [2.0e-3, -2.0e-3] {
+            let w = flux_warning("A2", 45.0, loss).expect("a warning");
+            assert!(w.starts_with("warning: the flow on the mesh of A2 (tail phase 45 deg) loses 2.00e-3"), "{w}");
+        }
+    }
 }

@@ -369,10 +369,11 @@ fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
     assert!(rows.iter().all(|r| field(r, "flux_imbalance").abs() < 1e-8), "{v}");
 }
 
-/// A tail surface that covers spots twice (A2 with `mesh.shell_size = 1.3`, docs/meshing.md) makes
-/// a flow that loses flux between the inlet and the outlet; `run` says so, and records it per phase.
+/// The flow on A2 with `mesh.shell_size = 1.3`, whose filament surface covered spots twice until
+/// the shell's fold was mended (docs/meshing.md), keeps its flux: the inlet's leaves through the
+/// outlet, and `run` warns of nothing (it lost 2.0e-3 and warned).
 #[test]
-fn run_on_a_folded_tail_surface_warns_of_the_lost_flux() {
+fn run_on_a2_with_the_coarser_shell_keeps_its_flux() {
     let dir = crate::util::tempdir();
     let case = a2_with_shell_size_1_3(dir.path());
     let out = dir.path().join("out");
@@ -381,9 +382,9 @@ fn run_on_a_folded_tail_surface_warns_of_the_lost_flux() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let imbalance = v["per_phase"][0]["flux_imbalance"].as_f64().unwrap();
-    assert!(imbalance.abs() > 1e-4, "{v}");
+    assert!(imbalance.abs() < 1e-8, "{v}");
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(stderr.contains("warning: the flow on the mesh of A2") && stderr.contains("between the inlet"), "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
 }
 
 #[test]
@@ -409,8 +410,9 @@ fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
     }
 }
 
-/// A2 with `mesh.shell_size = 1.3` (its tail surface covers spots twice, tail area +6.9e-3;
-/// docs/meshing.md, "The grading of the shelled mesh"), without VTK output, written into `dir`.
+/// A2 with `mesh.shell_size = 1.3` (its tail surface covered spots twice until the shell's fold
+/// was mended; docs/meshing.md, "The grading of the shelled mesh"), without VTK output, written
+/// into `dir`.
 fn a2_with_shell_size_1_3(dir: &std::path::Path) -> std::path::PathBuf {
     let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
     assert!(text.contains("\n[mesh]\n") && text.contains("vtk = true"), "A2.toml changed its layout");
@@ -420,14 +422,18 @@ fn a2_with_shell_size_1_3(dir: &std::path::Path) -> std::path::PathBuf {
     case
 }
 
-/// A mesh outside the mesher's targets is used but named on stderr and in the statistics: with
-/// `mesh.shell_size = 1.3` A2's tail area is +6.9e-3 (target 5e-3; docs/meshing.md, "The grading
-/// of the shelled mesh"), while its default mesh meets every target and prints no warning.
+/// A mesh outside the mesher's targets is used but named on stderr and in the statistics: A2's
+/// isotropic mesh at the explicit tail size 0.12 (2.6 edges around the filament) misses the tail
+/// area by +6.5e-2 (target 5e-3), while its default mesh meets every target and prints no warning.
 #[test]
 fn mesh_outside_the_targets_is_named_in_a_warning() {
     let dir = tempdir();
-    let coarse_shell = a2_with_shell_size_1_3(dir.path());
-    for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_shell, Some("tail area error"))] {
+    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
+    let coarse_tail = dir.path().join("A2.toml");
+    let explicit =
+        text.replace("\n[mesh]\n", "\n[mesh]\nshell = false\ntail_size = 0.12\n").replace("vtk = true", "vtk = false");
+    std::fs::write(&coarse_tail, explicit).unwrap();
+    for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_tail, Some("tail area error"))] {
         let out = dir.path().join("x.vtu");
         let o = helisim(&["mesh", case.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -214,6 +214,25 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
     }
 }
 
+/// A2 with `mesh.shell_size = 1.3` (an offset tube of 9.7 edges around): the offset tube's surface
+/// flips, scored by how transverse the rays are to a triangle without its side, turned 14
+/// triangles to face into the tube; the prisms over them folded back over their neighbours, the
+/// filament surface covered spots twice (tail area +6.9e-3, flux lost 2.0e-3) though every element
+/// was positive. Since the score is signed, such a triangle scores below zero and is never made.
+#[test]
+fn the_shell_does_not_fold_over_a_coarser_offset_tube() {
+    let mut c = load("channel1-center", "A2");
+    c.mesh.shell_size = 1.3;
+    let (m, r) = mesh(&c);
+    let label = "A2 with shell_size = 1.3";
+    let misses = check(label, &m, &r);
+    assert!(misses.is_empty(), "{label}: {misses:?}");
+    let shell = r.shell.expect("the helical tube's shell");
+    assert!(shell.surface_flips > 0 && shell.surface_slides > 0, "{label}: the surface passes made no move");
+    let [_, tail, _] = r.errors();
+    assert!(tail.abs() < 1e-3, "{label}: tail area error {tail:+.2e}");
+}
+
 /// A1's sheared tail root had two tetrahedra with all ten nodes on the body and tail: the pressure
 /// of their common vertex had no unknown velocity, and the travelling-wave solve (whose wall
 /// velocity is not divergence-free there) stopped at residual 2.6e-6.

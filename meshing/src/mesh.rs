@@ -81,6 +81,14 @@ pub enum MeshError {
     },
     /// A mesher parameter is out of range.
     Parameter(String),
+    /// The tail shell's offset tube has triangles that face into the tube, over which the shell's
+    /// prisms would fold ([`crate::shell`]).
+    FoldedShell {
+        /// How many.
+        triangles: usize,
+        /// The centre-line parameter of the first.
+        s: f64,
+    },
 }
 
 impl std::fmt::Display for MeshError {
@@ -88,6 +96,11 @@ impl std::fmt::Display for MeshError {
         match self {
             MeshError::Degenerate { tet } => write!(f, "tetrahedron {tet} has zero volume"),
             MeshError::Parameter(msg) => write!(f, "{msg}"),
+            MeshError::FoldedShell { triangles, s } => write!(
+                f,
+                "the tail shell would fold: {triangles} triangles of its offset tube face into the tube (the first at \
+                 s = {s:.3} along the tail); another mesh.shell_size or mesh.shell_ratio may avoid it"
+            ),
             MeshError::NonManifold { face } => write!(f, "face {face:?} is shared by more than two tetrahedra"),
             MeshError::InvertedCurved { tet, ratio } => {
                 write!(f, "curved tetrahedron {tet} is inverted (Jacobian ratio {ratio:.3e})")

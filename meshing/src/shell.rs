@@ -289,6 +289,30 @@ impl Ray {
     }
 }
 
+/// The centre-line parameters `s` of the offset tube's triangles (marked [`markers::TAIL`] in `m`)
+/// that face into the tube: a ray of a vertex leaves the triangle on the side away from its
+/// element ([`transverse`] below 0). The prisms swept over such a triangle lie over its
+/// neighbours' (each would be a positive element only once its vertices are reordered), so the
+/// filament surface covers spots twice and the mesh, though every element is positive, is folded
+/// (A2 with `mesh.shell_size = 1.3` until the twenty-second session, docs/meshing.md).
+fn inward_faces(m: &TetMesh, d: &SwimmerDomain) -> Vec<f64> {
+    m.faces
+        .iter()
+        .filter(|f| f.marker == markers::TAIL)
+        .filter_map(|f| {
+            let g = m.face_global_nodes(f);
+            let t = &m.tets[f.tet as usize];
+            let apex = t[..4].iter().copied().find(|v| !g[..3].contains(v)).expect("a face of its element");
+            let corners = [g[0], g[1], g[2]].map(|n| m.points[n as usize]);
+            let rays = corners.map(|p| Ray::through(d, p).n);
+            (transverse(corners, m.points[apex as usize], rays) < 0.0).then(|| {
+                let centroid = [0, 1, 2].map(|k| (corners[0][k] + corners[1][k] + corners[2][k]) / 3.0);
+                d.closest_on_centre_line(centroid).0
+            })
+        })
+        .collect()
+}
+
 /// What the shell added to the mesh.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ShellStats {
@@ -332,6 +356,10 @@ pub fn add_shell(
     let j_top = layers;
     let (flipped, surface_flips, surface_slides) = flip_offset_surface(outer, offset, d)?;
     let outer = &flipped;
+    let folded = inward_faces(outer, d);
+    if let Some(&s) = folded.first() {
+        return Err(MeshError::FoldedShell { triangles: folded.len(), s });
+    }
     // The offset tube's triangles that are swept, as (vertices, mid-nodes of edges 01, 12, 02).
     let swept = |f: &crate::mesh::BoundaryFace| f.marker == markers::TAIL;
     let faces: Vec<[u32; 6]> = outer.faces.iter().filter(|f| swept(f)).map(|f| outer.face_global_nodes(f)).collect();
@@ -454,7 +482,17 @@ pub fn add_shell(
             faces.iter().map(|f| [f[0], f[1], f[2]].map(|n| outer.points[n as usize])).collect();
         let ray_directions: Vec<[[f64; 3]; 3]> =
             faces.iter().map(|f| [f[0], f[1], f[2]].map(|n| rays[index[&n]].n)).collect();
-        print_surface(&triangles, &ray_directions);
+        let apexes: Vec<[f64; 3]> = outer
+            .faces
+            .iter()
+            .filter(|f| swept(f))
+            .map(|f| {
+                let g = outer.face_global_nodes(f);
+                let t = &outer.tets[f.tet as usize];
+                outer.points[t[..4].iter().copied().find(|v| !g[..3].contains(v)).expect("its element") as usize]
+            })
+            .collect();
+        print_surface(&triangles, &apexes, &ray_directions);
     }
     // The swept patch's rim, the edges of one swept triangle: on the rear face where the carving
     // put the crease's vertices there.
@@ -501,17 +539,20 @@ pub fn add_shell(
 }
 
 /// [`sweep_score`] of the swept triangle `t` (vertex ids) with the vertices' rays.
-fn triangle_score(t: [u32; 3], points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>, r: f64) -> f64 {
+fn triangle_score(t: [u32; 3], apex: u32, points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>, r: f64) -> f64 {
     let rays = t.map(|v| &ray_of[&v]);
-    sweep_score(t.map(|v| points[v as usize]), rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
+    let corners = t.map(|v| points[v as usize]);
+    sweep_score(corners, points[apex as usize], rays.map(|ray| ray.at(r, 0.0, 1)), rays.map(|ray| ray.n))
 }
 
 /// A swept triangle's fitness for the sweep, in degrees: the smaller of its image's smallest angle
 /// on the filament (where the rays carry it, shrunk around the filament by the radius ratio) and
 /// the smallest angle between its plane and its vertices' rays (a prism over a triangle whose
-/// plane contains the rays is flat).
-fn sweep_score(corners: [[f64; 3]; 3], feet: [[f64; 3]; 3], rays: [[f64; 3]; 3]) -> f64 {
-    smallest_angle(feet).min(transverse(corners, rays).min(1.0).asin().to_degrees())
+/// plane contains the rays is flat), negative where a ray crosses the plane towards the
+/// triangle's element (`apex`, its fourth vertex in the offset mesh), i.e. where the triangle
+/// faces into the tube: the prisms over such a triangle fold back over their neighbours.
+fn sweep_score(corners: [[f64; 3]; 3], apex: [f64; 3], feet: [[f64; 3]; 3], rays: [[f64; 3]; 3]) -> f64 {
+    smallest_angle(feet).min(transverse(corners, apex, rays).clamp(-1.0, 1.0).asin().to_degrees())
 }
 
 /// The smallest angle of a triangle, in degrees.
@@ -523,12 +564,17 @@ fn smallest_angle([a, b, c]: [[f64; 3]; 3]) -> f64 {
     angle(a, b, c).min(angle(b, c, a)).min(angle(c, a, b))
 }
 
-/// `min |n . ray|` over a triangle's vertices, `n` its unit normal: how transverse the rays are
-/// to it (0 when its plane contains one).
-fn transverse(corners: [[f64; 3]; 3], rays: [[f64; 3]; 3]) -> f64 {
+/// `min n . ray` over a triangle's vertices, `n` its unit normal turned towards `apex` (the
+/// fourth vertex of its element, on the fluid's side): how transverse the rays are to it (0 when
+/// its plane contains one), negative when a ray leaves the triangle on the side away from its
+/// element, i.e. the triangle faces into the tube.
+fn transverse(corners: [[f64; 3]; 3], apex: [f64; 3], rays: [[f64; 3]; 3]) -> f64 {
     let (u, v) = (sub(corners[1], corners[0]), sub(corners[2], corners[0]));
-    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
-    rays.iter().map(|&r| (dot(n, r) / dot(n, n).sqrt()).abs()).fold(1.0, f64::min)
+    let mut n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    if dot(n, sub(apex, corners[0])) < 0.0 {
+        n = n.map(|x| -x);
+    }
+    rays.iter().map(|&r| dot(n, r) / dot(n, n).sqrt()).fold(1.0, f64::min)
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -564,7 +610,9 @@ fn flip_offset_surface(
     let mut tets = outer.tets.clone();
     let r = d.filament_radius;
     // The swept faces by their sorted vertices, with their markers; the other boundary faces.
+    // Each swept face's apex: the fourth vertex of its element, which tells the fluid's side.
     let mut swept: BTreeSet<[u32; 3]> = BTreeSet::new();
+    let mut apex: HashMap<[u32; 3], u32> = HashMap::new();
     let mut others: Vec<([u32; 3], Marker)> = Vec::new();
     for f in &outer.faces {
         let g = outer.face_global_nodes(f);
@@ -572,6 +620,8 @@ fn flip_offset_surface(
         if f.marker == markers::TAIL {
             key.sort_unstable();
             swept.insert(key);
+            let t = &outer.tets[f.tet as usize];
+            apex.insert(key, t[..4].iter().copied().find(|v| !key.contains(v)).expect("a face of its element"));
         } else {
             others.push((key, f.marker));
         }
@@ -583,7 +633,7 @@ fn flip_offset_surface(
             ray_of.entry(v).or_insert_with(|| Ray::through(d, points[v as usize]));
         }
     }
-    let score = |t: [u32; 3], points: &[[f64; 3]]| triangle_score(t, points, &ray_of, r);
+    let score = |t: [u32; 3], e: u32, points: &[[f64; 3]]| triangle_score(t, e, points, &ray_of, r);
     let mut star: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
     for (i, t) in tets.iter().enumerate() {
         for &v in &t[..4] {
@@ -622,7 +672,12 @@ fn flip_offset_surface(
             .iter()
             .filter(|(_, opp)| opp.len() == 2)
             .map(|(&(a, b), opp)| {
-                let worst = score([a, b, opp[0]], &points).min(score([a, b, opp[1]], &points));
+                let (c, dd) = (opp[0], opp[1]);
+                let worst = score([a, b, c], apex[&sorted([a, b, c])], &points).min(score(
+                    [a, b, dd],
+                    apex[&sorted([a, b, dd])],
+                    &points,
+                ));
                 (worst, (a, b))
             })
             .filter(|x| x.0 < SWEEP_TARGET)
@@ -646,8 +701,8 @@ fn flip_offset_surface(
                 continue;
             }
             let e = e1[0];
-            let before = score([a, b, c], &points).min(score([a, b, dd], &points));
-            let after = score([a, c, dd], &points).min(score([b, c, dd], &points));
+            let before = score([a, b, c], e, &points).min(score([a, b, dd], e, &points));
+            let after = score([a, c, dd], e, &points).min(score([b, c, dd], e, &points));
             if after < before + 1.0 {
                 continue;
             }
@@ -700,10 +755,14 @@ fn flip_offset_surface(
                     }
                 }
             }
-            swept.remove(&sorted([a, b, c]));
-            swept.remove(&sorted([a, b, dd]));
-            swept.insert(sorted([a, c, dd]));
-            swept.insert(sorted([b, c, dd]));
+            for old in [sorted([a, b, c]), sorted([a, b, dd])] {
+                swept.remove(&old);
+                apex.remove(&old);
+            }
+            for new in [sorted([a, c, dd]), sorted([b, c, dd])] {
+                swept.insert(new);
+                apex.insert(new, e);
+            }
             made += 1;
         }
         flips += made;
@@ -711,7 +770,7 @@ fn flip_offset_surface(
             break;
         }
     }
-    let slid = slide_on_offset_tube(&mut points, &tets, &star, &mid, &swept, &mut ray_of, offset, d);
+    let slid = slide_on_offset_tube(&mut points, &tets, &star, &mid, &swept, &apex, &mut ray_of, offset, d);
     let mut triangles = others;
     triangles.extend(swept.iter().map(|&k| (k, markers::TAIL)));
     Ok((TetMesh::from_quadratic_unchecked(points, tets, &triangles)?, flips, slid))
@@ -731,6 +790,7 @@ fn slide_on_offset_tube(
     star: &[Vec<u32>],
     mid: &HashMap<(u32, u32), u32>,
     swept: &BTreeSet<[u32; 3]>,
+    apex: &HashMap<[u32; 3], u32>,
     ray_of: &mut HashMap<u32, Ray>,
     offset: &OffsetTube,
     d: &SwimmerDomain,
@@ -755,7 +815,7 @@ fn slide_on_offset_tube(
     let swept_edge: BTreeSet<(u32, u32)> =
         swept.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[0], t[2])]).collect();
     let worst = |ts: &[[u32; 3]], points: &[[f64; 3]], ray_of: &HashMap<u32, Ray>| {
-        ts.iter().map(|&t| triangle_score(t, points, ray_of, r)).fold(f64::INFINITY, f64::min)
+        ts.iter().map(|&t| triangle_score(t, apex[&t], points, ray_of, r)).fold(f64::INFINITY, f64::min)
     };
     let worst_tet = |v: u32, points: &[[f64; 3]]| {
         star[v as usize]
@@ -1027,14 +1087,14 @@ fn print_worst(tets: &[[u32; 10]], points: &[[f64; 3]], origin: impl Fn(u32) -> 
 }
 
 /// Debug output (`HELISIM_MESH_DEBUG`): the swept triangles of the offset tube by their smallest
-/// angle, and by how transverse the rays are to them, `min |n . ray|` over their vertices (a prism
-/// over a triangle whose plane contains the rays is flat).
-fn print_surface(triangles: &[[[f64; 3]; 3]], rays: &[[[f64; 3]; 3]]) {
+/// angle, and by how transverse the rays are to them, `min n . ray` over their vertices (a prism
+/// over a triangle whose plane contains the rays is flat; below 0 it folds).
+fn print_surface(triangles: &[[[f64; 3]; 3]], apexes: &[[f64; 3]], rays: &[[[f64; 3]; 3]]) {
     let (mut by_angle, mut by_ray) = ([0usize; 4], [0usize; 5]);
-    for (&corners, &directions) in triangles.iter().zip(rays) {
+    for ((&corners, &apex), &directions) in triangles.iter().zip(apexes).zip(rays) {
         let smallest = smallest_angle(corners);
         by_angle[[5.0, 10.0, 20.0].iter().filter(|&&bound| smallest >= bound).count()] += 1;
-        let t = transverse(corners, directions);
+        let t = transverse(corners, apex, directions);
         by_ray[[0.2, 0.4, 0.6, 0.8].iter().filter(|&&bound| t >= bound).count()] += 1;
     }
     eprintln!("shell: offset-tube triangles by smallest angle (<5, 5-10, 10-20, >=20 degrees) {by_angle:?}");
@@ -1116,6 +1176,22 @@ mod tests {
         // An untwisted fan keeps the rule's split (nothing below the target to improve).
         let (points, prisms) = twisted_fan(0.0);
         assert_eq!(split_prisms(&prisms, &points).1, 0);
+    }
+
+    /// A triangle in `z = 0` with rays along `+z`: transverse (1) when its element lies above it,
+    /// where the rays go, and -1 when the element lies below, so that the triangle faces into the
+    /// tube; the unsigned measure could not tell the two apart. A tilted ray lowers both alike.
+    #[test]
+    fn a_triangle_facing_into_the_tube_scores_below_zero() {
+        let corners = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let up = [[0.0, 0.0, 1.0]; 3];
+        assert_eq!(transverse(corners, [0.2, 0.2, 1.0], up), 1.0);
+        assert_eq!(transverse(corners, [0.2, 0.2, -1.0], up), -1.0);
+        let tilted = [[0.0, 0.0, 1.0], [0.0, 0.6, 0.8], [0.0, 0.0, 1.0]];
+        assert!((transverse(corners, [0.2, 0.2, 1.0], tilted) - 0.8).abs() < 1e-15);
+        let feet = corners;
+        assert!(sweep_score(corners, [0.2, 0.2, 1.0], feet, up) > 0.0);
+        assert!(sweep_score(corners, [0.2, 0.2, -1.0], feet, up) < -89.0);
     }
 
     #[test]
