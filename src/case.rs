@@ -531,7 +531,17 @@ pub struct MeshSettings {
     /// ([`meshing::shell::Shell::size`]).
     #[serde(default = "d_shell_size")]
     pub shell_size: f64,
+    /// The economy fill ([`meshing::swimmer::MeshSizes::refill_above`]): with the shell, the
+    /// carved part's interior is refilled at its own sizes when the mesh would have more
+    /// tetrahedra than this. Unset: the preset's (120 000 at `coarse` and `standard`, none at
+    /// `fine`), none once any explicit size is given (a convergence study by explicit sizes keeps
+    /// one method); 0: never.
+    #[serde(default)]
+    pub refill_above: Option<usize>,
 }
+
+/// Allowed range of a non-zero `mesh.refill_above`.
+pub const REFILL_ABOVE_RANGE: (usize, usize) = (10_000, 10_000_000);
 
 /// Allowed range of `mesh.shell_ratio` (3 with 2 layers and 2 with one layer, the default, are
 /// measured, docs/meshing.md, "The tail shell"). Below
@@ -597,6 +607,12 @@ impl MeshSettings {
             layers: self.shell_layers.unwrap_or(preset.layers),
             size: self.shell_size,
         });
+        s.refill_above = match self.refill_above {
+            Some(0) => None,
+            Some(n) => Some(n),
+            None if self.explicit_sizes().iter().any(Option::is_some) => None,
+            None => s.refill_above,
+        };
         s
     }
 
@@ -634,6 +650,7 @@ impl Default for MeshSettings {
             shell_ratio: None,
             shell_layers: None,
             shell_size: d_shell_size(),
+            refill_above: None,
         }
     }
 }
@@ -940,6 +957,12 @@ impl Case {
         let v = self.mesh.shell_size;
         if !(v.is_finite() && v >= lo && v <= hi) {
             return Err(CaseError::range("mesh.shell_size", v, format!("{lo} to {hi}")));
+        }
+        if let Some(n) = self.mesh.refill_above {
+            let (lo, hi) = REFILL_ABOVE_RANGE;
+            if n != 0 && !(lo..=hi).contains(&n) {
+                return Err(CaseError::range("mesh.refill_above", n, format!("0 (never) or {lo} to {hi}")));
+            }
         }
 
         // Body, wall and far sizes do not depend on the tail form.

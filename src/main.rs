@@ -637,13 +637,18 @@ fn mesh_json(case: &helisim::case::Case, r: &meshing::swimmer::MeshReport) -> se
             "ratio": s.ratio, "triangles": s.triangles, "tets": s.tets, "max_rho_kappa": s.rho_kappa,
             "resplit_prisms": s.resplit, "surface_flips": s.surface_flips, "surface_slides": s.surface_slides, "filament_slides": s.filament_slides, "rim_gap": s.rim_gap,
         })),
+        "refill_dropped": r.refill_dropped,
+        "refill": r.refill.as_ref().map(|f| serde_json::json!({
+            "carved_tets": f.tets[0], "stripped_tets": f.tets[1], "refined_tets": f.tets[2], "refilled_tets": f.tets[3],
+            "collapsed": f.collapsed, "inserted": f.refine.inserted, "shape_flips": f.shape_flips, "moves": f.moves,
+        })),
     })
 }
 
 /// The sizes a mesh was made with, for the records: presets alone do not say it once explicit
 /// sizes override them.
 fn sizes_json(z: &meshing::swimmer::MeshSizes) -> serde_json::Value {
-    let mut v = serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root, "far_aspect": z.far_aspect});
+    let mut v = serde_json::json!({"tail": z.tail, "body": z.body, "wall": z.wall, "far": z.far, "grading": z.grading, "root": z.root, "far_aspect": z.far_aspect, "refill_above": z.refill_above});
     if let Some(shell) = z.shell {
         v["shell_ratio"] = shell.ratio.into();
         v["shell_layers"] = shell.layers.into();
@@ -687,6 +692,15 @@ fn mesh_table(r: &meshing::swimmer::MeshReport) -> String {
             "\ntail shell: radius ratio {:.2}, {} offset-tube triangles swept into {} tetrahedra ({} surface flips and {} slides before, {} prisms split otherwise than by the minimum-index rule, {} filament slides after), largest rho kappa {:.2}, rim {:.1e} from the rear face",
             shell.ratio, shell.triangles, shell.tets, shell.surface_flips, shell.surface_slides, shell.resplit, shell.filament_slides, shell.rho_kappa, shell.rim_gap
         );
+    }
+    if let Some(f) = &r.refill {
+        s += &format!(
+            "\neconomy fill (mesh.refill_above): the carved part's {} tetrahedra refilled to {} ({} collapses, {} insertions, {} shape flips)",
+            f.tets[0], f.tets[3], f.collapsed, f.refine.inserted, f.shape_flips
+        );
+    }
+    if r.refill_dropped {
+        s += "\neconomy fill dropped: the refilled mesh missed the angle targets, remade without it";
     }
     s
 }

@@ -232,3 +232,30 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
     let err = meshing::shell::offset_tube_size(&offset, shell, 0.0825, d.filament_radius).unwrap_err().to_string();
     assert!(err.contains("1.212") && err.contains("1.3"), "{err}");
 }
+
+/// `mesh.refill_above` (the economy fill's budget): the coarse and standard presets'
+/// `meshing::swimmer::REFILL_ABOVE`, the fine preset's none; an explicit size turns it off (the
+/// sizes then are the user's, not a preset's), unless it is set too; 0 is never; out of its
+/// range it is refused by name.
+#[test]
+fn the_economy_fill_budget_follows_the_preset_and_is_range_checked() {
+    use meshing::swimmer::REFILL_ABOVE;
+    let with = |section: &str| format!("{MINIMAL_CASE}\n[mesh]\n{section}\n");
+    let budget = |section: &str| {
+        Case::from_toml_str(&with(section), "min")
+            .unwrap()
+            .mesh
+            .sizes(meshing::geometry::TailShape::Helical)
+            .refill_above
+    };
+    assert_eq!(budget(""), Some(REFILL_ABOVE));
+    assert_eq!(budget("preset = \"coarse\""), Some(REFILL_ABOVE));
+    assert_eq!(budget("preset = \"fine\""), None);
+    assert_eq!(budget("tail_size = 0.05"), None, "explicit sizes keep their mesh unrefilled");
+    assert_eq!(budget("far_size = 2.0\nrefill_above = 50000"), Some(50_000));
+    assert_eq!(budget("refill_above = 0"), None, "0 is never");
+    assert_eq!(budget("preset = \"fine\"\nrefill_above = 200000"), Some(200_000));
+    for section in ["refill_above = 5", "refill_above = 20000000"] {
+        assert_range_error(&with(section), "mesh.refill_above", "0 (never) or 10000 to 10000000");
+    }
+}

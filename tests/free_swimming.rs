@@ -85,6 +85,7 @@ fn vorticity_of_a_rigid_rotation_is_twice_the_rate() {
             root: 0.12,
             far_aspect: 3.0,
             shell: None,
+            refill_above: None,
         },
     )
     .unwrap();

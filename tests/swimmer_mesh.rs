@@ -6,7 +6,7 @@
 use helisim::case::{Case, MeshPreset};
 use helisim::swimming::{domain, mesh_sizes};
 use meshing::mesh::markers;
-use meshing::swimmer::{swimmer_mesh, MeshReport};
+use meshing::swimmer::{swimmer_mesh, MeshReport, REFILL_ABOVE};
 
 use crate::util::load;
 
@@ -100,9 +100,37 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     for (label, case) in representative() {
         let (m, r) = mesh(&case);
         file_misses(&case, check(&label, &m, &r), &mut misses, &mut reported);
+        // The economy fill: the standard preset's shelled meshes within the budget. D6
+        // would have 150 280 (center) without it and is refilled; B3 (94 747) is not touched.
+        let sizes = mesh_sizes(&case);
+        if case.mesh.preset == MeshPreset::Standard && sizes.shell.is_some() {
+            assert!(r.quality.tets <= REFILL_ABOVE, "{label}: {} tetrahedra", r.quality.tets);
+            if label.starts_with("D6") {
+                assert!(r.refill.is_some(), "{label}: not refilled, this no longer guards the economy fill");
+            }
+            if label.starts_with("B3") || label.starts_with("A1") {
+                assert!(r.refill.is_none(), "{label}: refilled under the budget");
+            }
+        }
     }
     println!("sheared-cylinder meshes off the targets ({}):\n{}", reported.len(), reported.join("\n"));
     assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
+}
+
+/// The economy fill gives way to the angle targets: D6 with a shell of ratio 3 (2 layers, size
+/// factor 1) passes the budget, and refilled its shell kept elements of 5.96 degrees (the
+/// refilled carved part changes the offset tube's flips and slides). The mesher remakes such a
+/// mesh without the refill on the same lattice and says so (126 236 tetrahedra, 10.00..161.22).
+#[test]
+fn a_refilled_mesh_outside_the_angles_is_remade_without_the_refill() {
+    let mut c = load("channel1-experiment", "D6");
+    c.mesh.preset = MeshPreset::Standard;
+    (c.mesh.shell_ratio, c.mesh.shell_layers, c.mesh.shell_size) = (Some(3.0), Some(2), 1.0);
+    let (m, r) = mesh(&c);
+    let misses = check("D6 with a shell of ratio 3", &m, &r);
+    assert!(misses.is_empty(), "targets missed:\n{}", misses.join("\n"));
+    assert!(r.refill_dropped && r.refill.is_none(), "refill kept: {:?}", r.refill);
+    assert!(r.quality.tets > REFILL_ABOVE, "within the budget unrefilled: this no longer guards the fallback");
 }
 
 /// Off the axis the solver meshes every tail phase, and some phases' meshes on the unshifted
@@ -260,6 +288,12 @@ fn swimmer_mesh_is_deterministic() {
     assert_eq!(a.tets, b.tets);
     assert_eq!(a.points, b.points);
     assert_eq!(a.faces, b.faces);
+    // The economy fill too (B3 coarse passes no preset's budget: this one makes it refill).
+    c.mesh.refill_above = Some(10_000);
+    let (a, r) = mesh(&c);
+    assert!(r.refill.is_some(), "not refilled");
+    let (b, _) = mesh(&c);
+    assert_eq!((a.tets, a.points, a.faces), (b.tets, b.points, b.faces));
 }
 
 #[test]

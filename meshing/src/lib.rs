@@ -11,10 +11,12 @@
 pub mod bisection;
 pub mod carving;
 pub mod closed_elements;
+pub mod coarsening;
 pub mod flips;
 pub mod geometry;
 pub mod gmsh;
 pub mod helix;
+pub mod refill;
 
 pub use helix::{Envelope, Handedness, Helix, HelixError};
 pub mod mesh;

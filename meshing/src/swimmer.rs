@@ -59,7 +59,18 @@ pub struct MeshSizes {
     /// isotropic mesh would have at the filament; the offset tube gets them scaled by its radius
     /// over the filament's, which keeps the number of edges around.
     pub shell: Option<Shell>,
+    /// The economy fill: with the shell, when the carved part's tetrahedra plus the shell's
+    /// (three per prism) would exceed this many, the carved part's interior is refilled at its own
+    /// sizes ([`crate::refill::refill_interior`]: 22-29 % fewer elements for U* +0.08..+0.17 %;
+    /// docs/meshing.md, "The economy fill"). `None`: never. The coarse and standard presets have
+    /// [`REFILL_ABOVE`], the fine preset (the convergence studies' finest level) none.
+    pub refill_above: Option<usize>,
 }
+
+/// The presets' [`MeshSizes::refill_above`]: issue 3's "about 120k tetrahedra" for the standard
+/// preset. Only the four experiment-set robots with the longest tails (C6, D4, D6, D6*) pass it
+/// at the standard preset, none at the coarse one.
+pub const REFILL_ABOVE: usize = 120_000;
 
 /// Distance from the swimmer's ends, in channel radii, within which the background cells stay
 /// cubes (the swimmer's disturbance of the Poiseuille flow decays like `exp(-4.47 x / R)`; one
@@ -121,6 +132,7 @@ const STANDARD: MeshSizes = MeshSizes {
     root: 0.055,
     far_aspect: 1.0,
     shell: Some(Shell::DEFAULT),
+    refill_above: Some(REFILL_ABOVE),
 };
 
 impl MeshSizes {
@@ -165,7 +177,7 @@ impl MeshSizes {
     /// The same sizes meshed isotropically down to the filament: no shell, and the grading of
     /// the meshes without it ([`ISOTROPIC_GRADING`]).
     pub fn without_shell(self) -> Self {
-        MeshSizes { shell: None, grading: ISOTROPIC_GRADING, ..self }
+        MeshSizes { shell: None, grading: ISOTROPIC_GRADING, refill_above: None, ..self }
     }
 
     /// `standard` scaled to a preset (all sizes but the far-field cap).
@@ -184,6 +196,7 @@ impl MeshSizes {
             root: standard.root * scale,
             far_aspect: standard.far_aspect,
             shell: standard.shell.map(|s| Shell { layers, ..s }),
+            refill_above: if p == Preset::Fine { None } else { standard.refill_above },
         }
     }
 
@@ -235,6 +248,12 @@ pub struct MeshReport {
     pub smoothing: SmoothStats,
     /// Flips and edge removals of the topological pass ([`crate::flips`]).
     pub flips: FlipStats,
+    /// The economy fill of the carved part, if the mesh would have passed
+    /// [`MeshSizes::refill_above`].
+    pub refill: Option<crate::refill::RefillStats>,
+    /// Whether a refilled mesh missed the angle targets and was remade without the refill (the
+    /// count then passes the budget; the angles come first).
+    pub refill_dropped: bool,
     /// The tail shell, if any.
     pub shell: Option<ShellStats>,
     /// The fraction of a cell by which the background lattice's y and z planes were moved: 0 for
@@ -585,23 +604,38 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     // The helical tube's mesh is remade on a shifted lattice when it misses the angle targets
     // (`LATTICE_SHIFTS`); the first mesh within them is kept, else the best of all.
     let shifts: &[f64] = if d.tail == TailShape::Helical { &LATTICE_SHIFTS } else { &LATTICE_SHIFTS[..1] };
+    // A refilled mesh outside them is first remade without the refill on the same lattice. The
+    // economy fill's shapes next to the offset tube can leave the shell's prisms worse (D6 with a
+    // shell of ratio 3: 5.96 degrees refilled, 10.00 without; docs/meshing.md, "The economy
+    // fill"), and the angles come before the count.
+    let unrefilled = MeshSizes { refill_above: None, ..*sizes };
     let mut best: Option<(f64, f64, MeshQuality, TetMesh, CarvedParts, Option<ShellStats>)> = None;
-    for (k, &shift) in shifts.iter().enumerate() {
-        let built = mesh_on_lattice(d, sizes, shift, t0);
-        // A later attempt that fails outright leaves the earlier ones' best.
-        let (mesh, parts, shell) = match built {
-            Ok(b) => b,
-            Err(e) if k == 0 => return Err(e),
-            Err(_) => continue,
-        };
-        let q = mesh.quality();
-        let score = bounds_score(q.min_dihedral, q.max_dihedral);
-        let within = score >= 1.0;
-        if best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, shift, q, mesh, parts, shell));
-        }
-        if within {
-            break;
+    // Once dropped, the refill stays dropped for the shifted lattices too.
+    let mut dropped = false;
+    let mut refill_dropped = false;
+    'shifts: for (k, &shift) in shifts.iter().enumerate() {
+        loop {
+            let built = mesh_on_lattice(d, if dropped { &unrefilled } else { sizes }, shift, t0);
+            // A later attempt that fails outright leaves the earlier ones' best.
+            let (mesh, parts, shell) = match built {
+                Ok(b) => b,
+                Err(e) if k == 0 && best.is_none() => return Err(e),
+                Err(_) => continue 'shifts,
+            };
+            let q = mesh.quality();
+            let score = bounds_score(q.min_dihedral, q.max_dihedral);
+            let refilled = parts.refill.is_some();
+            if best.as_ref().is_none_or(|b| score > b.0) {
+                refill_dropped = dropped;
+                best = Some((score, shift, q, mesh, parts, shell));
+            }
+            if score >= 1.0 {
+                break 'shifts;
+            }
+            if !refilled {
+                break;
+            }
+            dropped = true;
         }
     }
     let (_, lattice_shift, quality, mesh, parts, shell) =
@@ -623,6 +657,8 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
         carve: parts.carve,
         smoothing: parts.smoothing,
         flips: parts.flips,
+        refill: parts.refill,
+        refill_dropped,
         shell,
         lattice_shift,
         seconds: t0.elapsed().as_secs_f64(),
@@ -645,12 +681,12 @@ fn mesh_on_lattice(
             // filament's size, where the offset tube meets the rear face.
             let offset = crate::shell::offset_tube(d, shell)?;
             let outer_sizes = carved_part_sizes(&offset, sizes, d.filament_radius)?;
-            let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, shift, t0)?;
+            let (outer, mut parts) = carved_mesh(&offset.domain, &outer_sizes, 3 * shell.layers, shift, t0)?;
             let (mesh, stats) = sweep_and_polish(&outer, &offset, d, shell.layers, &mut parts)?;
             (mesh, parts, Some(stats))
         }
         _ => {
-            let (mesh, parts) = carved_mesh(d, sizes, shift, t0)?;
+            let (mesh, parts) = carved_mesh(d, &MeshSizes { refill_above: None, ..*sizes }, 0, shift, t0)?;
             (mesh, parts, None)
         }
     };
@@ -710,12 +746,14 @@ struct CarvedParts {
     carve: CarveStats,
     smoothing: SmoothStats,
     flips: FlipStats,
+    refill: Option<crate::refill::RefillStats>,
 }
 
 /// The background, carving, curving and quality pipeline of the module docs.
 fn carved_mesh(
     d: &SwimmerDomain,
     sizes: &MeshSizes,
+    shell_tets_per_face: usize,
     shift: f64,
     t0: Instant,
 ) -> Result<(TetMesh, CarvedParts), MeshError> {
@@ -830,6 +868,19 @@ fn carved_mesh(
     if debug {
         eprintln!("carved: {carve_stats:?}");
     }
+    // The economy fill, where the whole mesh would pass the budget: the carved part's tetrahedra
+    // and the shell's, `shell_tets_per_face` over each triangle of the tail surface (here the
+    // shell's offset tube).
+    let refill = match sizes.refill_above {
+        Some(most) if carved.tets.len() + shell_tets_per_face * faces_on_tail(&carved, d) > most => {
+            let stats = crate::refill::refill_interior(&mut carved).map_err(MeshError::Parameter)?;
+            if debug {
+                eprintln!("refilled: {stats:?} {:.2} s", t0.elapsed().as_secs_f64());
+            }
+            Some(stats)
+        }
+        _ => None,
+    };
     // A tetrahedron with all its nodes on the boundary can leave a pressure with no unknown
     // velocity to act on (see `closed_elements`): give each one an interior vertex.
     let closed_split = crate::closed_elements::split_closed_tets(&mut carved);
@@ -962,8 +1013,23 @@ fn carved_mesh(
         carve: carve_stats,
         smoothing,
         flips,
+        refill,
     };
     Ok((mesh, parts))
+}
+
+/// The boundary triangles of `m` whose vertices all lie on `d`'s tail surface.
+fn faces_on_tail(m: &crate::bisection::LinearMesh, d: &SwimmerDomain) -> usize {
+    let on_tail: Vec<bool> = m.points.iter().map(|&p| d.tail_distance(p).abs() < 1e-6).collect();
+    let mut count: std::collections::HashMap<[u32; 3], u8> = std::collections::HashMap::new();
+    for t in &m.tets {
+        for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
+            let mut key = f.map(|i| t[i]);
+            key.sort_unstable();
+            *count.entry(key).or_insert(0) += 1;
+        }
+    }
+    count.iter().filter(|(k, &n)| n == 1 && k.iter().all(|&v| on_tail[v as usize])).count()
 }
 
 /// Score (degrees) below which the carved mesh's first smoothing moves an element's vertices.
