@@ -2,6 +2,7 @@
 
     python3 docs/validation/preset_convergence.py OUT.jsonl [--helisim PATH] [--set KEY=VALUE ...]
                                                   [--level-set PRESET:KEY=VALUE ...] [--report-only]
+                                                  [--case 'LABEL=SET/NAME.toml' ...]
 
 Runs `helisim run CASE --preset P --out DIR` for B3 and D3 on the channel axis and B3 0.4 off it
 (tail phase 0, `--phases 1`) at the coarse, standard and fine presets, one after the other, appends
@@ -11,7 +12,8 @@ shrinking steps, so that no order can be observed) `p = ln((f_c - f_s) / (f_s - 
 extrapolated `f_inf = f_f - (f_s - f_f) / (1.5^p - 1)` and each preset's distance from it. `--set`
 lines go under `[mesh]` of a copy of the case file (e.g. `--set shell=false` for the isotropic mesh);
 `--level-set` lines only at one preset's level (e.g. `--level-set coarse:shell_layers=2`, the study of
-docs/validation.md whose coarse level takes the standard preset's two shell layers).
+docs/validation.md whose coarse level takes the standard preset's two shell layers). `--case` replaces the
+three cases (on the axis, all phases' average; e.g. `--case 'D6 centre=channel1-experiment/D6.toml'`).
 """
 import argparse, json, math, os, re, shutil, subprocess, tempfile
 
@@ -21,10 +23,13 @@ ap.add_argument('--helisim', default='target/release/helisim')
 ap.add_argument('--set', action='append', default=[])
 ap.add_argument('--level-set', action='append', default=[], help='PRESET:KEY=VALUE, at that level only')
 ap.add_argument('--report-only', action='store_true')
+ap.add_argument('--case', action='append', default=[], help="'LABEL=SET/NAME.toml' instead of the three cases")
 a = ap.parse_args()
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 cases = [('B3 centre', 'channel1-center/B3.toml', []), ('D3 centre', 'channel1-center/D3.toml', []),
          ('B3 off-centre, phase 0', 'channel1-offcenter/B3.toml', ['--phases', '1'])]
+if a.case:
+    cases = [(kv.split('=', 1)[0], kv.split('=', 1)[1], []) for kv in a.case]
 presets = ['coarse', 'standard', 'fine']
 
 done = {}
