@@ -227,6 +227,7 @@ pub fn render(case: &Case) -> String {
     s.push_str(&format!("preset = {:?}   # coarse | standard | fine\n", kebab(&c.mesh.preset)));
     s.push_str(&format!("tail_form = {:?}   # helix | straight\n", kebab(&c.mesh.tail_form)));
     s.push_str("# shell = false   # the helical tube's shell of prisms is the default (layers by preset); false: isotropic mesh\n");
+    s.push_str("# refill_above = 120000   # economy fill: above this many tetrahedra the carved part is refilled (preset's: 120000, none at fine); 0: never\n");
     s.push_str(
         "# tail_size =   # explicit sizes replace the preset's: tail_size, body_size, wall_size, far_size, grading, far_aspect\n\n",
     );

@@ -328,7 +328,7 @@ fn boundary_nodes_lie_on_their_surfaces() {
 /// `HELISIM_SWEEP_PRESETS` (`coarse`, `standard`) and `HELISIM_SWEEP_SETS` (case-folder names)
 /// restrict it, e.g. to re-measure one tail form after a change to its sizing.
 #[test]
-#[ignore = "every case file, coarse and standard, four meshes of three tail forms: 440 meshes, about 40 minutes"]
+#[ignore = "every case file, coarse and standard, four meshes of three tail forms: 440 meshes, about 10 minutes"]
 fn swimmer_mesh_full_sweep() {
     use helisim::case::{TailForm, TailModel};
     let wanted = |var: &str, name: &str| std::env::var(var).map_or(true, |v| v.split(',').any(|w| w.trim() == name));
