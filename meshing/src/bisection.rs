@@ -34,6 +34,28 @@ pub struct LinearMesh {
     pub tets: Vec<[u32; 4]>,
 }
 
+impl LinearMesh {
+    /// How many tetrahedra hold each face (its vertices sorted): 1 on the boundary, 2 inside.
+    pub fn face_counts(&self) -> HashMap<[u32; 3], u32> {
+        let mut count = HashMap::with_capacity(2 * self.tets.len());
+        for t in &self.tets {
+            for f in [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]] {
+                let mut k = f.map(|i| t[i]);
+                k.sort_unstable();
+                *count.entry(k).or_insert(0) += 1;
+            }
+        }
+        count
+    }
+
+    /// The boundary faces (in one tetrahedron only), vertices sorted, in increasing order.
+    pub fn boundary_faces(&self) -> Vec<[u32; 3]> {
+        let mut b: Vec<[u32; 3]> = self.face_counts().into_iter().filter(|&(_, n)| n == 1).map(|(k, _)| k).collect();
+        b.sort_unstable();
+        b
+    }
+}
+
 #[derive(Clone, Copy)]
 struct Tagged {
     v: [u32; 4],

@@ -10,12 +10,11 @@
 //! closed tetrahedron at its centroid gives it an interior vertex, and every edge to that vertex
 //! an interior mid-node.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
 use crate::bisection::LinearMesh;
 use crate::mesh::TetMesh;
 
-const FACES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
 const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
 
 fn sorted_edge(a: u32, b: u32) -> (u32, u32) {
@@ -25,16 +24,8 @@ fn sorted_edge(a: u32, b: u32) -> (u32, u32) {
 /// Indices of the tetrahedra of `mesh` whose six edges all lie on boundary faces (faces of one
 /// tetrahedron only), in increasing order.
 pub fn closed_tets(mesh: &LinearMesh) -> Vec<usize> {
-    let mut count: HashMap<[u32; 3], u32> = HashMap::with_capacity(2 * mesh.tets.len());
-    for t in &mesh.tets {
-        for f in FACES {
-            let mut k = f.map(|i| t[i]);
-            k.sort_unstable();
-            *count.entry(k).or_insert(0) += 1;
-        }
-    }
     let mut boundary_edges = HashSet::new();
-    for (f, _) in count.iter().filter(|(_, &c)| c == 1) {
+    for f in mesh.boundary_faces() {
         for (a, b) in [(0, 1), (0, 2), (1, 2)] {
             boundary_edges.insert(sorted_edge(f[a], f[b]));
         }

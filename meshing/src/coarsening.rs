@@ -235,15 +235,7 @@ mod tests {
         let kept: Vec<[f64; 3]> = m.points.iter().zip(&after).filter(|(_, &b)| b).map(|(p, _)| *p).collect();
         assert_eq!(kept, surface);
         // Conforming: every face of two elements at most.
-        let mut count = std::collections::HashMap::new();
-        for t in &m.tets {
-            for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-                let mut k = f.map(|i| t[i]);
-                k.sort_unstable();
-                *count.entry(k).or_insert(0) += 1;
-            }
-        }
-        assert!(count.values().all(|&n| n <= 2));
+        assert!(m.face_counts().values().all(|&n| n <= 2));
     }
 
     #[test]

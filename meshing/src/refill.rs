@@ -635,20 +635,10 @@ pub fn refill_interior(mesh: &mut LinearMesh) -> Result<RefillStats, String> {
 
 /// Whether each vertex is off the boundary (in no face of exactly one element).
 pub(crate) fn interior_vertices(m: &LinearMesh) -> Vec<bool> {
-    let mut count: HashMap<[u32; 3], u8> = HashMap::new();
-    for t in &m.tets {
-        for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-            let mut key = f.map(|i| t[i]);
-            key.sort_unstable();
-            *count.entry(key).or_insert(0) += 1;
-        }
-    }
     let mut interior = vec![true; m.points.len()];
-    for (key, n) in count {
-        if n == 1 {
-            for v in key {
-                interior[v as usize] = false;
-            }
+    for f in m.boundary_faces() {
+        for v in f {
+            interior[v as usize] = false;
         }
     }
     interior
@@ -908,27 +898,13 @@ mod tests {
         m.tets.iter().map(|t| tet_volume(t.map(|v| m.points[v as usize])).abs()).sum()
     }
 
-    fn boundary_faces(m: &LinearMesh) -> Vec<[u32; 3]> {
-        let mut count = HashMap::new();
-        for t in &m.tets {
-            for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-                let mut k = f.map(|i| t[i]);
-                k.sort_unstable();
-                *count.entry(k).or_insert(0) += 1;
-            }
-        }
-        let mut b: Vec<[u32; 3]> = count.into_iter().filter(|(_, n)| *n == 1).map(|(k, _)| k).collect();
-        b.sort_unstable();
-        b
-    }
-
     /// `out` is positively oriented, has the volume `v0` and the boundary triangles `b0` (by index).
     fn assert_same_region(out: &LinearMesh, v0: f64, b0: &[[u32; 3]]) {
         for t in &out.tets {
             assert!(tet_volume(t.map(|v| out.points[v as usize])) > 0.0);
         }
         assert!((volume(out) - v0).abs() < 1e-12 * v0);
-        assert_eq!(boundary_faces(out), b0, "boundary triangles unchanged");
+        assert_eq!(out.boundary_faces(), b0, "boundary triangles unchanged");
     }
 
     /// The k-d tree's answer is the brute force's, ties by the lower index (a lattice has many
@@ -959,7 +935,7 @@ mod tests {
         let planes: Vec<f64> = (0..=4).map(|i| i as f64 * 0.5).collect();
         let size = |p: [f64; 3]| 0.25 + 0.5 * (p[0] - 1.0).abs();
         let m = graded_grid_stretched([&planes, &planes, &planes], size, |_| 1.0, 12);
-        let (v0, b0) = (volume(&m), boundary_faces(&m));
+        let (v0, b0) = (volume(&m), m.boundary_faces());
         let mut out = m.clone();
         let stats = refill_interior(&mut out).unwrap();
         assert!(stats.collapsed > 0 && stats.refine.inserted > 0, "{stats:?}");
@@ -982,7 +958,7 @@ mod tests {
             c.sort_unstable();
             c
         };
-        assert_eq!(corners(&out, boundary_faces(&out)), corners(&m, b0), "boundary triangles unchanged");
+        assert_eq!(corners(&out, out.boundary_faces()), corners(&m, b0), "boundary triangles unchanged");
         let mut again = m.clone();
         refill_interior(&mut again).unwrap();
         assert_eq!((again.points, again.tets), (out.points, out.tets));
@@ -992,7 +968,7 @@ mod tests {
     fn insertion_keeps_the_volume_the_boundary_and_the_orientation() {
         let planes: Vec<f64> = (0..=4).map(|i| i as f64 * 0.5).collect();
         let m = graded_grid_stretched([&planes, &planes, &planes], |_| 1.0, |x| x, 0);
-        let (v0, b0) = (volume(&m), boundary_faces(&m));
+        let (v0, b0) = (volume(&m), m.boundary_faces());
         let mut k = Kernel::new(&m).unwrap();
         let stats = refine(&mut k, &|_| 0.2, 1.0, f64::INFINITY, 0.05, 20);
         assert!(stats.inserted > 50, "{stats:?}");
@@ -1007,7 +983,7 @@ mod tests {
         let mut m = graded_grid_stretched([&planes, &planes, &planes], |_| 1.0, |x| x, 0);
         // Perturb the interior vertices so that the lattice's Delaunay property is lost.
         let b: Vec<bool> = {
-            let f = boundary_faces(&m);
+            let f = m.boundary_faces();
             let mut on = vec![false; m.points.len()];
             for t in f {
                 for v in t {
@@ -1022,7 +998,7 @@ mod tests {
                 p[1] += 0.12 * ((v * 3 % 5) as f64 - 2.0) / 2.0;
             }
         }
-        let (v0, b0) = (volume(&m), boundary_faces(&m));
+        let (v0, b0) = (volume(&m), m.boundary_faces());
         let mut k = Kernel::new(&m).unwrap();
         let flips = k.delaunay_flips(100_000);
         assert!(flips > 0);
@@ -1040,7 +1016,7 @@ mod tests {
             points: vec![[1.0, 0.0, 0.0], [-0.5, s3, 0.0], [-0.5, -s3, 0.0], [0.0, 0.0, h], [0.0, 0.0, -h]],
             tets: vec![[0, 1, 2, 3], [0, 2, 1, 4]],
         };
-        let (v0, b0) = (volume(&m), boundary_faces(&m));
+        let (v0, b0) = (volume(&m), m.boundary_faces());
         let worst = |m: &LinearMesh| {
             m.tets.iter().map(|t| mean_ratio(t.map(|v| m.points[v as usize]))).fold(f64::INFINITY, f64::min)
         };

@@ -1021,15 +1021,7 @@ fn carved_mesh(
 /// The boundary triangles of `m` whose vertices all lie on `d`'s tail surface.
 fn faces_on_tail(m: &crate::bisection::LinearMesh, d: &SwimmerDomain) -> usize {
     let on_tail: Vec<bool> = m.points.iter().map(|&p| d.tail_distance(p).abs() < 1e-6).collect();
-    let mut count: std::collections::HashMap<[u32; 3], u8> = std::collections::HashMap::new();
-    for t in &m.tets {
-        for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-            let mut key = f.map(|i| t[i]);
-            key.sort_unstable();
-            *count.entry(key).or_insert(0) += 1;
-        }
-    }
-    count.iter().filter(|(k, &n)| n == 1 && k.iter().all(|&v| on_tail[v as usize])).count()
+    m.boundary_faces().iter().filter(|f| f.iter().all(|&v| on_tail[v as usize])).count()
 }
 
 /// Score (degrees) below which the carved mesh's first smoothing moves an element's vertices.
