@@ -134,116 +134,55 @@ pub fn file_name(case: &Case) -> String {
     format!("{}.toml", case.case.name.replace('*', "star"))
 }
 
-fn opt_line(key: &str, v: Option<f64>, comment: &str) -> String {
+fn toml_value(v: &toml::Value) -> String {
     match v {
-        Some(v) => format!("{key} = {}   # {comment}\n", toml_num(v)),
-        None => format!("# {key} =   # {comment}\n"),
+        toml::Value::Float(x) => {
+            let s = format!("{x:?}");
+            if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+                s
+            } else {
+                format!("{s}.0")
+            }
+        }
+        other => other.to_string(),
     }
 }
 
-fn toml_num(v: f64) -> String {
-    let s = format!("{v:?}");
-    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
-        s
-    } else {
-        format!("{s}.0")
-    }
-}
-
-fn kebab<T: serde::Serialize>(v: &T) -> String {
-    serde_json::to_value(v).ok().and_then(|j| j.as_str().map(str::to_string)).unwrap_or_default()
-}
-
-/// A case as a commented TOML file (every field written out, with its unit).
+/// A case as a commented TOML file, from the schema ([`crate::case::schema::FIELDS`]): every
+/// field of the generated files' template with its value, unit and meaning, every other field
+/// only where it differs from its default (the reference page lists them all).
 pub fn render(case: &Case) -> String {
-    let c = case;
+    use crate::case::schema::{FieldDefault, FIELDS, SECTIONS};
+    let table = case.to_table();
     let mut s = String::new();
-    s.push_str("# helisim case file. Fields, units, defaults and ranges: docs/case-files.md\n");
-    s.push_str("# Lengths are in units of fluid.length_unit (1 cm); SI otherwise.\n\n");
-    s.push_str("[case]\n");
-    s.push_str(&format!("name = {:?}\n", c.case.name));
-    s.push_str(&format!("set = {:?}\n", c.case.set.as_str()));
-    s.push_str(&format!("notes = {:?}\n\n", c.case.notes));
-    s.push_str("[fluid]\n");
-    s.push_str(&format!("density = {}   # kg/m^3\n", toml_num(c.fluid.density)));
-    s.push_str(&format!("viscosity = {}   # Pa s\n", toml_num(c.fluid.viscosity)));
-    s.push_str(&format!("frequency = {}   # Hz, tail rotation rate in the lab frame\n", toml_num(c.fluid.frequency)));
-    s.push_str(&format!("length_unit = {}   # m\n\n", toml_num(c.fluid.length_unit)));
-    s.push_str("[channel]\n");
-    s.push_str(&format!("radius = {}\n", toml_num(c.channel.radius)));
-    s.push_str(&format!("length = {}\n\n", toml_num(c.channel.length)));
-    s.push_str("[body]\n");
-    s.push_str(&format!("radius = {}\n", toml_num(c.body.radius)));
-    s.push_str(&format!("cylinder_length = {}\n", toml_num(c.body.cylinder_length)));
-    s.push_str(&format!("nose = {:?}\n\n", kebab(&c.body.nose)));
-    s.push_str("[tail]\n");
-    s.push_str(&format!("amplitude = {}\n", toml_num(c.tail.amplitude)));
-    s.push_str(&format!("wavelength = {}\n", toml_num(c.tail.wavelength)));
-    s.push_str(&format!("length = {}   # apparent (axial) length\n", toml_num(c.tail.length)));
-    s.push_str(&format!("filament_radius = {}\n", toml_num(c.tail.filament_radius)));
-    s.push_str(&format!("envelope = {:?}   # exponential | gaussian | uniform\n", kebab(&c.tail.envelope)));
-    s.push_str(&opt_line("envelope_rate", c.tail.envelope_rate, "C of B(1 - exp(-C s)); default 100 / length"));
-    s.push_str(&opt_line("envelope_width", c.tail.envelope_width, "s0 of B(1 - exp(-(s/s0)^2)); default 0.3"));
-    s.push_str(&format!("handedness = {:?}\n", kebab(&c.tail.handedness)));
-    s.push_str(&format!("phase_deg = {}\n\n", toml_num(c.tail.phase_deg)));
-    s.push_str("[placement]\n");
-    s.push_str(&format!(
-        "offset = {}   # swimmer axis from channel axis, towards -z\n\n",
-        toml_num(c.placement.offset)
-    ));
-    let r = &c.rft;
-    s.push_str("[rft]\n");
-    s.push_str(&format!("variant = {:?}   # thesis | corrected\n", kebab(&r.variant)));
-    s.push_str(&format!("coefficients = {:?}   # lighthill | lauga\n", kebab(&r.coefficients)));
-    s.push_str(&format!("body_drag = {:?}   # tuned | prolate\n", kebab(&r.body_drag)));
-    s.push_str(&format!(
-        "tuned_viscosity = {}   # Pa s, viscosity at which the tuned drags were fitted\n",
-        toml_num(r.tuned_viscosity)
-    ));
-    s.push_str(&format!("trajectory_revolutions = {}\n\n", toml_num(r.trajectory_revolutions)));
-    s.push_str("[rft.lighthill]\n");
-    s.push_str(&format!("axial_drag = {}   # kg/s, tuned body drag\n", toml_num(r.lighthill.drag.axial_drag)));
-    s.push_str(&format!(
-        "rotational_drag = {}   # kg m^2/s, tuned body rotation drag\n",
-        toml_num(r.lighthill.drag.rotational_drag)
-    ));
-    s.push_str(&opt_line(
-        "thesis_viscosity",
-        r.lighthill.thesis_viscosity,
-        "Pa s, the viscosity the thesis' Cn, Ct imply",
-    ));
-    s.push_str(&format!(
-        "periods = {}   # upper limit 2 pi periods of Lighthill's integrals\n\n",
-        toml_num(r.lighthill.periods)
-    ));
-    s.push_str("[rft.lauga]\n");
-    s.push_str(&format!("axial_drag = {}   # kg/s\n", toml_num(r.lauga.drag.axial_drag)));
-    s.push_str(&format!("rotational_drag = {}   # kg m^2/s\n", toml_num(r.lauga.drag.rotational_drag)));
-    s.push_str(&format!(
-        "helix_axis_offset = {}   # helix axis from channel axis in the wall-distance average\n\n",
-        toml_num(r.lauga.helix_axis_offset)
-    ));
-    s.push_str("[mesh]\n");
-    s.push_str(&format!("preset = {:?}   # coarse | standard | fine\n", kebab(&c.mesh.preset)));
-    s.push_str(&format!("tail_form = {:?}   # helix | straight\n", kebab(&c.mesh.tail_form)));
-    s.push_str("# shell = false   # the helical tube's shell of prisms is the default (layers by preset); false: isotropic mesh\n");
-    s.push_str("# refill_above = 120000   # economy fill: above this many tetrahedra the carved part is refilled (preset's: 120000, none at fine); 0: never\n");
-    s.push_str(
-        "# tail_size =   # explicit sizes replace the preset's: tail_size, body_size, wall_size, far_size, grading, far_aspect\n\n",
-    );
-    s.push_str("[solver]\n");
-    s.push_str(&format!("tail_model = {:?}   # rigid-helix | travelling-wave\n", kebab(&c.solver.tail_model)));
-    s.push_str(&format!("phases = {}   # tail phases per revolution (off-center cases)\n\n", c.solver.phases));
-    let a = &c.ale;
-    s.push_str("[ale]   # transient ALE Navier-Stokes (`helisim ale`)\n");
-    s.push_str(&format!(
-        "motion = {:?}   # wave (thesis: straight cylinder deformed) | rigid-rotation (mesh turns with the tail; off the axis with a radial wall map; tail kinematics from solver.tail_model)\n",
-        kebab(&a.motion)
-    ));
-    s.push_str(&format!("steps_per_revolution = {}\n", a.steps_per_revolution));
-    s.push_str(&format!("revolutions = {}\n\n", toml_num(a.revolutions)));
-    s.push_str("[output]\n");
-    s.push_str(&format!("vtk = {}\n", c.output.vtk));
+    s.push_str("# helisim case file. Every field, unit, default and range: docs/reference/case-files.md\n");
+    s.push_str("# Lengths are in units of fluid.length_unit (1 cm); SI otherwise.\n");
+    for (section, doc) in SECTIONS {
+        let mut lines = Vec::new();
+        for f in FIELDS.iter().filter(|f| f.split().0 == section) {
+            let name = f.split().1;
+            let unit = if f.unit.is_empty() { String::new() } else { format!("[{}] ", f.unit) };
+            let value = crate::case::schema::lookup(&table, f.key);
+            match (value, f.default) {
+                (Some(v), d) => {
+                    if f.template || f.default_value().as_ref() != Some(v) || d == FieldDefault::Required {
+                        lines.push(format!("{name} = {}   # {unit}{}", toml_value(v), f.doc));
+                    }
+                }
+                (None, FieldDefault::Unset(why)) if f.template => {
+                    lines.push(format!("# {name} =   # {unit}{}; unset: {why}", f.doc));
+                }
+                _ => {}
+            }
+        }
+        if !lines.is_empty() {
+            s.push_str(&format!("\n[{section}]   # {doc}\n"));
+            for l in lines {
+                s.push_str(&l);
+                s.push('\n');
+            }
+        }
+    }
     s
 }
 

@@ -1,6 +1,6 @@
 //! The command line: outputs, exit codes, and that bad input writes nothing.
 
-use crate::util::{case_path, helisim, tempdir, MINIMAL_CASE};
+use crate::util::{case_path, helisim, tempdir, with_fields, MINIMAL_CASE};
 
 #[test]
 fn rft_json_has_the_documented_keys() {
@@ -128,7 +128,7 @@ fn sweep_resumes_from_existing_results_and_continues_past_a_failing_case() {
     let b3 = std::fs::read_to_string(crate::util::case_path("channel1-center", "B3")).unwrap();
     std::fs::write(cases.join("B3.toml"), &b3).unwrap();
     // A case that `run` rejects at once (the rigid helix needs the helical tail form).
-    let bad = b3.replace("name = \"B3\"", "name = \"B2\"").replace("tail_form = \"helix\"", "tail_form = \"straight\"");
+    let bad = with_fields(&b3, &[("case.name", "\"B2\""), ("mesh.tail_form", "\"straight\"")]);
     std::fs::write(cases.join("B2.toml"), bad).unwrap();
     // B3 has a result already: the sweep must not recompute it.
     let out = dir.path().join("out");
@@ -258,14 +258,19 @@ fn ale_rejects_an_out_of_range_override_before_meshing() {
 /// seconds. The numbers are not physical; the tests that use it compare runs with each other.
 fn cheap_case(set: &str) -> String {
     let text = std::fs::read_to_string(crate::util::case_path(set, "B3")).unwrap();
-    let cheap = text
-        // The tail shell needs a tail size of at most 0.087 (`mesh.shell_size`): these cases test
-        // the command line, not the mesh, so they take the isotropic one.
-        .replace("# tail_size =", "tail_size = 0.2\nbody_size = 0.5\nwall_size = 1.0\nshell = false\n# tail_size =")
-        .replace("length = 50.0", "length = 12.0")
-        .replace("vtk = true", "vtk = false");
-    assert!(cheap.contains("tail_size = 0.2") && cheap.contains("length = 12.0"), "B3.toml changed its layout");
-    cheap
+    // The tail shell needs a tail size of at most 0.087 (`mesh.shell_size`): these cases test the
+    // command line, not the mesh, so they take the isotropic one.
+    with_fields(
+        &text,
+        &[
+            ("mesh.tail_size", "0.2"),
+            ("mesh.body_size", "0.5"),
+            ("mesh.wall_size", "1.0"),
+            ("mesh.shell", "false"),
+            ("channel.length", "12.0"),
+            ("output.vtk", "false"),
+        ],
+    )
 }
 
 /// Two cheap centre cases in `dir`, B3 and a copy named B4.
@@ -273,7 +278,7 @@ fn write_cheap_cases(dir: &std::path::Path) {
     let cheap = cheap_case("channel1-center");
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join("B3.toml"), &cheap).unwrap();
-    std::fs::write(dir.join("B4.toml"), cheap.replace("name = \"B3\"", "name = \"B4\"")).unwrap();
+    std::fs::write(dir.join("B4.toml"), with_fields(&cheap, &[("case.name", "\"B4\"")])).unwrap();
 }
 
 /// `helisim` with `args`, killed (and the test failed) if it has not finished in `limit`.
@@ -415,9 +420,8 @@ fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
 /// into `dir`.
 fn a2_with_shell_size_1_3(dir: &std::path::Path) -> std::path::PathBuf {
     let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
-    assert!(text.contains("\n[mesh]\n") && text.contains("vtk = true"), "A2.toml changed its layout");
     let case = dir.join("A2.toml");
-    let coarse_shell = text.replace("\n[mesh]\n", "\n[mesh]\nshell_size = 1.3\n").replace("vtk = true", "vtk = false");
+    let coarse_shell = with_fields(&text, &[("mesh.shell_size", "1.3"), ("output.vtk", "false")]);
     std::fs::write(&case, coarse_shell).unwrap();
     case
 }
@@ -430,8 +434,7 @@ fn mesh_outside_the_targets_is_named_in_a_warning() {
     let dir = tempdir();
     let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
     let coarse_tail = dir.path().join("A2.toml");
-    let explicit =
-        text.replace("\n[mesh]\n", "\n[mesh]\nshell = false\ntail_size = 0.12\n").replace("vtk = true", "vtk = false");
+    let explicit = with_fields(&text, &[("mesh.shell", "false"), ("mesh.tail_size", "0.12"), ("output.vtk", "false")]);
     std::fs::write(&coarse_tail, explicit).unwrap();
     for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_tail, Some("tail area error"))] {
         let out = dir.path().join("x.vtu");

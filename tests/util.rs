@@ -51,3 +51,18 @@ radius = 1.8
 amplitude = 0.2
 wavelength = 1.6
 "#;
+
+/// `text` (a case file) with each `(key, value)` set: a dotted key and a TOML value as written
+/// in a file (`("mesh.tail_size", "0.2")`, `("case.name", "\"B4\"")`).
+pub fn with_fields(text: &str, fields: &[(&str, &str)]) -> String {
+    let mut doc: toml_edit::DocumentMut = text.parse().expect("a valid TOML case file");
+    for (key, value) in fields {
+        let (section, name) = key.rsplit_once('.').expect("a dotted key");
+        let mut table = doc.as_table_mut();
+        for part in section.split('.') {
+            table = table.entry(part).or_insert_with(toml_edit::table).as_table_mut().expect("a section is a table");
+        }
+        table[name] = toml_edit::value(value.parse::<toml_edit::Value>().expect("a TOML value"));
+    }
+    doc.to_string()
+}

@@ -72,6 +72,11 @@ pub struct MeshSizes {
 /// at the standard preset, none at the coarse one.
 pub const REFILL_ABOVE: usize = 120_000;
 
+/// The smallest gap between the swimmer (body or tail) and the channel wall that the mesher
+/// resolves within its targets at every preset, in length units. Case files with a smaller gap
+/// are refused before meshing (`helisim check` names this number).
+pub const MIN_WALL_GAP: f64 = 0.2;
+
 /// Distance from the swimmer's ends, in channel radii, within which the background cells stay
 /// cubes (the swimmer's disturbance of the Poiseuille flow decays like `exp(-4.47 x / R)`; one
 /// radius gave the same results with long cells beyond).

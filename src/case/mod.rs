@@ -10,8 +10,13 @@
 //! typo never silently falls back to a default) and then [`Case::validate`] checks the ranges and
 //! the geometry (the tail must not reach the channel wall, the body must fit in the channel).
 
+pub mod checks;
+pub mod schema;
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+pub use schema::Uses;
 
 /// An error in a case file. Its `Display` is one line.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -51,7 +56,7 @@ pub enum CaseError {
 }
 
 impl CaseError {
-    fn range(field: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
+    pub(crate) fn range(field: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
         CaseError::Range {
             path: String::new(),
             field: field.to_string(),
@@ -128,15 +133,10 @@ pub struct CaseInfo {
     /// Robot name as the thesis writes it (`B3`, `B3*`).
     pub name: String,
     /// Data set.
-    #[serde(default = "default_set")]
     pub set: CaseSet,
     /// Free text.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
+    #[serde(skip_serializing_if = "String::is_empty")]
     pub notes: String,
-}
-
-fn default_set() -> CaseSet {
-    CaseSet::Custom
 }
 
 /// `[fluid]`: fluid properties, tail frequency and the length unit (SI).
@@ -144,25 +144,13 @@ fn default_set() -> CaseSet {
 #[serde(deny_unknown_fields)]
 pub struct Fluid {
     /// Density, kg/m^3.
-    #[serde(default = "d_density")]
     pub density: f64,
     /// Dynamic viscosity, Pa s.
-    #[serde(default = "d_viscosity")]
     pub viscosity: f64,
     /// Tail rotation frequency in the lab frame, Hz (revolutions per second).
     pub frequency: f64,
     /// Length unit `D`, m.
-    #[serde(default = "d_length_unit")]
     pub length_unit: f64,
-}
-fn d_density() -> f64 {
-    900.0
-}
-fn d_viscosity() -> f64 {
-    5.6
-}
-fn d_length_unit() -> f64 {
-    0.01
 }
 
 /// `[channel]`: circular channel, axis along x, centred on the swimmer's mid-length.
@@ -172,11 +160,7 @@ pub struct Channel {
     /// Radius (length units).
     pub radius: f64,
     /// Length (length units).
-    #[serde(default = "d_channel_length")]
     pub length: f64,
-}
-fn d_channel_length() -> f64 {
-    50.0
 }
 
 /// Shape of the body's front end.
@@ -194,23 +178,11 @@ pub enum Nose {
 #[serde(deny_unknown_fields)]
 pub struct Body {
     /// Radius (length units).
-    #[serde(default = "d_body_radius")]
     pub radius: f64,
     /// Length of the cylindrical part (length units).
-    #[serde(default = "d_cylinder_length")]
     pub cylinder_length: f64,
     /// Front end.
-    #[serde(default = "d_nose")]
     pub nose: Nose,
-}
-fn d_body_radius() -> f64 {
-    0.79
-}
-fn d_cylinder_length() -> f64 {
-    3.21
-}
-fn d_nose() -> Nose {
-    Nose::Hemisphere
 }
 
 impl Body {
@@ -255,13 +227,10 @@ pub struct Tail {
     /// Wavelength (pitch) `lambda` (length units).
     pub wavelength: f64,
     /// Apparent (axial) length (length units).
-    #[serde(default = "d_tail_length")]
     pub length: f64,
     /// Filament radius (length units).
-    #[serde(default = "d_filament_radius")]
     pub filament_radius: f64,
     /// Amplitude envelope.
-    #[serde(default = "d_envelope")]
     pub envelope: EnvelopeKind,
     /// `C` of the exponential envelope (1 / length unit). Default `100 / length`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -270,23 +239,9 @@ pub struct Tail {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub envelope_width: Option<f64>,
     /// Handedness.
-    #[serde(default = "d_handedness")]
     pub handedness: HandednessKind,
     /// Phase angle of the helix at the root, degrees.
-    #[serde(default)]
     pub phase_deg: f64,
-}
-fn d_tail_length() -> f64 {
-    4.8
-}
-fn d_filament_radius() -> f64 {
-    0.05
-}
-fn d_envelope() -> EnvelopeKind {
-    EnvelopeKind::Exponential
-}
-fn d_handedness() -> HandednessKind {
-    HandednessKind::Left
 }
 
 impl Tail {
@@ -319,7 +274,6 @@ impl Tail {
 #[serde(deny_unknown_fields)]
 pub struct Placement {
     /// Distance of the swimmer axis from the channel axis, towards -z (length units).
-    #[serde(default)]
     pub offset: f64,
 }
 
@@ -375,11 +329,7 @@ pub struct LighthillSettings {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thesis_viscosity: Option<f64>,
     /// Number of helix periods `c` of the integrals of eqs 3.84-3.85 (upper limit 2 pi c).
-    #[serde(default = "d_periods")]
     pub periods: f64,
-}
-fn d_periods() -> f64 {
-    10.0
 }
 
 /// `[rft.lauga]`.
@@ -391,7 +341,6 @@ pub struct LaugaSettings {
     pub drag: TunedDrag,
     /// Distance of the helix axis from the channel axis in the wall-distance average
     /// (length units).
-    #[serde(default)]
     pub helix_axis_offset: f64,
 }
 
@@ -400,62 +349,25 @@ pub struct LaugaSettings {
 #[serde(deny_unknown_fields)]
 pub struct RftSettings {
     /// Model variant.
-    #[serde(default = "d_variant")]
     pub variant: RftVariant,
     /// Coefficients.
-    #[serde(default = "d_coefficients")]
     pub coefficients: Coefficients,
     /// Body drag model.
-    #[serde(default = "d_body_drag")]
     pub body_drag: BodyDrag,
     /// Viscosity at which the tuned drags were fitted, Pa s; the `corrected` variant scales the
     /// tuned drags by `fluid.viscosity / tuned_viscosity`.
-    #[serde(default = "d_viscosity")]
     pub tuned_viscosity: f64,
     /// Lighthill settings.
-    #[serde(default = "d_lighthill")]
     pub lighthill: LighthillSettings,
     /// Lauga settings.
-    #[serde(default = "d_lauga")]
     pub lauga: LaugaSettings,
     /// Duration of the trajectory integration, in tail revolutions.
-    #[serde(default = "d_revolutions")]
     pub trajectory_revolutions: f64,
-}
-fn d_variant() -> RftVariant {
-    RftVariant::Thesis
-}
-fn d_coefficients() -> Coefficients {
-    Coefficients::Lighthill
-}
-fn d_body_drag() -> BodyDrag {
-    BodyDrag::Tuned
-}
-fn d_lighthill() -> LighthillSettings {
-    LighthillSettings {
-        drag: TunedDrag { axial_drag: 9.0, rotational_drag: 2.83e-4 },
-        thesis_viscosity: None,
-        periods: 10.0,
-    }
-}
-fn d_lauga() -> LaugaSettings {
-    LaugaSettings { drag: TunedDrag { axial_drag: 9.0, rotational_drag: 2.27e-4 }, helix_axis_offset: 0.0 }
-}
-fn d_revolutions() -> f64 {
-    10.0
 }
 
 impl Default for RftSettings {
     fn default() -> Self {
-        Self {
-            variant: d_variant(),
-            coefficients: d_coefficients(),
-            body_drag: d_body_drag(),
-            tuned_viscosity: d_viscosity(),
-            lighthill: d_lighthill(),
-            lauga: d_lauga(),
-            trajectory_revolutions: d_revolutions(),
-        }
+        schema_default(SECTION_OF_RFTSETTINGS)
     }
 }
 
@@ -486,14 +398,15 @@ pub enum TailForm {
 #[serde(deny_unknown_fields)]
 pub struct MeshSettings {
     /// Resolution preset.
-    #[serde(default = "d_preset")]
     pub preset: MeshPreset,
     /// Tail form.
-    #[serde(default = "d_tail_form")]
     pub tail_form: TailForm,
+    /// A gmsh MSH 4.1 mesh to use instead of meshing the case (resolved against the case file's
+    /// folder when the case is loaded from a file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
     /// Radius of the fillet rounding the body's rear rim (length units; 0 = sharp). The mesher
     /// needs it: a sharp rim is chamfered by the local element size and leaves slivers.
-    #[serde(default = "d_rim_fillet")]
     pub rim_fillet: f64,
     /// Explicit element size at the tail surface, replacing the preset's (length units).
     #[serde(default)]
@@ -529,7 +442,6 @@ pub struct MeshSettings {
     pub shell_layers: Option<usize>,
     /// The shell's offset tube's element size over `shell_ratio` times the tail size
     /// ([`meshing::shell::Shell::size`]).
-    #[serde(default = "d_shell_size")]
     pub shell_size: f64,
     /// The economy fill ([`meshing::swimmer::MeshSizes::refill_above`]): with the shell, the
     /// carved part's interior is refilled at its own sizes when the mesh would have more
@@ -622,36 +534,9 @@ impl MeshSettings {
         self.shell.unwrap_or(self.tail_form == TailForm::Helix || self.shell_ratio.is_some())
     }
 }
-fn d_rim_fillet() -> f64 {
-    0.08
-}
-fn d_shell_size() -> f64 {
-    meshing::shell::Shell::DEFAULT.size
-}
-fn d_preset() -> MeshPreset {
-    MeshPreset::Standard
-}
-fn d_tail_form() -> TailForm {
-    TailForm::Helix
-}
 impl Default for MeshSettings {
     fn default() -> Self {
-        Self {
-            preset: d_preset(),
-            tail_form: d_tail_form(),
-            rim_fillet: d_rim_fillet(),
-            tail_size: None,
-            body_size: None,
-            wall_size: None,
-            far_size: None,
-            grading: None,
-            far_aspect: None,
-            shell: None,
-            shell_ratio: None,
-            shell_layers: None,
-            shell_size: d_shell_size(),
-            refill_above: None,
-        }
+        schema_default(SECTION_OF_MESHSETTINGS)
     }
 }
 
@@ -670,21 +555,13 @@ pub enum TailModel {
 #[serde(deny_unknown_fields)]
 pub struct SolverSettings {
     /// Tail kinematics.
-    #[serde(default = "d_tail_model")]
     pub tail_model: TailModel,
     /// Tail phases per revolution for off-center cases.
-    #[serde(default = "d_phases")]
     pub phases: u32,
-}
-fn d_tail_model() -> TailModel {
-    TailModel::RigidHelix
-}
-fn d_phases() -> u32 {
-    8
 }
 impl Default for SolverSettings {
     fn default() -> Self {
-        Self { tail_model: d_tail_model(), phases: d_phases() }
+        schema_default(SECTION_OF_SOLVERSETTINGS)
     }
 }
 
@@ -704,68 +581,32 @@ pub enum AleMotion {
 #[serde(deny_unknown_fields)]
 pub struct AleSettings {
     /// Mesh motion.
-    #[serde(default = "d_ale_motion")]
     pub motion: AleMotion,
     /// Time steps per tail revolution (`dt = 1 / steps`, in units of the tail period).
-    #[serde(default = "d_steps")]
     pub steps_per_revolution: u32,
     /// Tail revolutions to simulate from rest.
-    #[serde(default = "d_ale_revolutions")]
     pub revolutions: f64,
     /// Picard passes per step (1: the linearly implicit step with extrapolated convection).
-    #[serde(default = "d_picard")]
     pub picard_iterations: u32,
     /// Relative velocity change that ends the Picard passes.
-    #[serde(default = "d_picard_tol")]
     pub picard_tolerance: f64,
     /// Relative residual at which GMRES ends a step's bordered solve.
-    #[serde(default = "d_gmres_tol")]
     pub gmres_tolerance: f64,
     /// Steps between VTK snapshots (0: only the last step).
-    #[serde(default)]
     pub snapshot_every: u32,
+    /// Steps between checkpoints (unset: a quarter revolution).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every: Option<u32>,
     /// Outer radius of the tail's y-z deformation envelope about the swimmer axis (default: the
     /// distance to the nearest wall, `channel.radius - placement.offset`).
     #[serde(default)]
     pub outer_radius: Option<f64>,
     /// Length beyond the tail's tip over which the deformation tapers to zero.
-    #[serde(default = "d_tip_box")]
     pub tip_box: f64,
-}
-fn d_ale_motion() -> AleMotion {
-    AleMotion::Wave
-}
-fn d_steps() -> u32 {
-    16
-}
-fn d_ale_revolutions() -> f64 {
-    1.5
-}
-fn d_picard() -> u32 {
-    1
-}
-fn d_picard_tol() -> f64 {
-    1e-8
-}
-fn d_gmres_tol() -> f64 {
-    1e-9
-}
-fn d_tip_box() -> f64 {
-    1.0
 }
 impl Default for AleSettings {
     fn default() -> Self {
-        Self {
-            motion: d_ale_motion(),
-            steps_per_revolution: d_steps(),
-            revolutions: d_ale_revolutions(),
-            picard_iterations: d_picard(),
-            picard_tolerance: d_picard_tol(),
-            gmres_tolerance: d_gmres_tol(),
-            snapshot_every: 0,
-            outer_radius: None,
-            tip_box: d_tip_box(),
-        }
+        schema_default(SECTION_OF_ALESETTINGS)
     }
 }
 
@@ -781,15 +622,11 @@ impl AleSettings {
 #[serde(deny_unknown_fields)]
 pub struct OutputSettings {
     /// Write VTK files for ParaView.
-    #[serde(default = "d_true")]
     pub vtk: bool,
-}
-fn d_true() -> bool {
-    true
 }
 impl Default for OutputSettings {
     fn default() -> Self {
-        Self { vtk: true }
+        schema_default(SECTION_OF_OUTPUTSETTINGS)
     }
 }
 
@@ -804,61 +641,117 @@ pub struct Case {
     /// Channel.
     pub channel: Channel,
     /// Body.
-    #[serde(default = "d_body")]
     pub body: Body,
     /// Tail.
     pub tail: Tail,
     /// Placement.
-    #[serde(default)]
     pub placement: Placement,
     /// Resistive force theory.
-    #[serde(default)]
     pub rft: RftSettings,
     /// Mesh.
-    #[serde(default)]
     pub mesh: MeshSettings,
     /// CFD solver.
-    #[serde(default)]
     pub solver: SolverSettings,
     /// Transient ALE solver.
-    #[serde(default)]
     pub ale: AleSettings,
     /// Output.
-    #[serde(default)]
     pub output: OutputSettings,
 }
-fn d_body() -> Body {
-    Body { radius: d_body_radius(), cylinder_length: d_cylinder_length(), nose: d_nose() }
+
+/// The section of each settings struct, for its [`Default`] from the schema.
+const SECTION_OF_RFTSETTINGS: &str = "rft";
+const SECTION_OF_MESHSETTINGS: &str = "mesh";
+const SECTION_OF_SOLVERSETTINGS: &str = "solver";
+const SECTION_OF_ALESETTINGS: &str = "ale";
+const SECTION_OF_OUTPUTSETTINGS: &str = "output";
+
+/// A settings section at the schema's defaults: the empty section, read as a case file would be.
+fn schema_default<T: serde::de::DeserializeOwned>(section: &str) -> T {
+    let mut t = toml::Table::new();
+    for f in schema::FIELDS.iter().filter(|f| f.key.starts_with(section) && f.key[section.len()..].starts_with('.')) {
+        if let Some(v) = f.default_value() {
+            schema::set(&mut t, &f.key[section.len() + 1..], v);
+        }
+    }
+    toml::Value::Table(t).try_into().expect("every settings section has a default for each required field")
 }
 
 impl Case {
-    /// Parse and validate a case from TOML text; `path` only labels the errors.
+    /// Parse a case from TOML text and validate it for every command; `path` only labels the
+    /// errors.
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, CaseError> {
-        let de = toml::Deserializer::new(text);
-        let case: Case = serde_path_to_error::deserialize(de).map_err(|e| {
-            let field = e.path().to_string();
-            let inner = e.into_inner();
-            let location = inner
-                .span()
-                .map(|sp| {
-                    let (line, col) = line_col(text, sp.start);
-                    format!("line {line}, column {col}: ")
-                })
-                .unwrap_or_default();
-            let reason = inner.message().replace('\n', " ").trim().to_string();
-            let field = if field == "." { "(top level)".to_string() } else { field };
-            CaseError::Parse { path: path.to_string(), location, field, reason }
-        })?;
-        case.validate().map_err(|e| e.with_path(path))?;
+        Self::from_toml_str_for(text, path, Uses::ALL)
+    }
+
+    /// Parse a case from TOML text and validate what the commands `uses` read.
+    pub fn from_toml_str_for(text: &str, path: &str, uses: Uses) -> Result<Self, CaseError> {
+        let case = Self::parse(text, path)?;
+        case.validate_for(uses).map_err(|e| e.with_path(path))?;
         Ok(case)
     }
 
-    /// Read, parse and validate a case file.
+    /// Parse a case from TOML text without range checks: the syntax, every key known to the
+    /// schema, every section a table and every value of its field's type (the first problem is
+    /// the error, naming the field). Missing fields take the schema's defaults.
+    pub fn parse(text: &str, path: &str) -> Result<Self, CaseError> {
+        let location = |span: Option<std::ops::Range<usize>>| {
+            span.map(|sp| {
+                let (line, col) = line_col(text, sp.start);
+                format!("line {line}, column {col}: ")
+            })
+            .unwrap_or_default()
+        };
+        let doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| CaseError::Parse {
+            path: path.to_string(),
+            location: location(e.span()),
+            field: "(syntax)".into(),
+            reason: e.message().replace('\n', " ").trim().to_string(),
+        })?;
+        let table = schema::check_document(&doc).map_err(|e| CaseError::Parse {
+            path: path.to_string(),
+            location: location(e.span),
+            field: e.field,
+            reason: e.reason,
+        })?;
+        for f in schema::FIELDS.iter().filter(|f| f.default == schema::FieldDefault::Required) {
+            if schema::lookup(&table, f.key).is_none() {
+                return Err(CaseError::Parse {
+                    path: path.to_string(),
+                    location: String::new(),
+                    field: f.key.to_string(),
+                    reason: format!("missing field `{}` ({})", f.split().1, f.doc),
+                });
+            }
+        }
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| CaseError::Parse {
+            path: path.to_string(),
+            location: String::new(),
+            field: e.path().to_string(),
+            reason: e.into_inner().to_string().replace('\n', " ").trim().to_string(),
+        })
+    }
+
+    /// Read, parse and validate a case file for every command.
     pub fn load(path: &Path) -> Result<Self, CaseError> {
+        Self::load_for(path, Uses::ALL)
+    }
+
+    /// Read, parse and validate a case file for the commands `uses`. A relative `mesh.file` is
+    /// taken relative to the case file's folder.
+    pub fn load_for(path: &Path, uses: Uses) -> Result<Self, CaseError> {
         let p = path.display().to_string();
         let text =
             std::fs::read_to_string(path).map_err(|e| CaseError::Io { path: p.clone(), reason: e.to_string() })?;
-        Self::from_toml_str(&text, &p)
+        let mut case = Self::parse(&text, &p)?;
+        if let Some(file) = &case.mesh.file {
+            let f = Path::new(file);
+            if f.is_relative() {
+                let dir = path.parent().unwrap_or(Path::new(""));
+                case.mesh.file = Some(dir.join(f).display().to_string());
+            }
+        }
+        case.validate_for(uses).map_err(|e| e.with_path(&p))?;
+        Ok(case)
     }
 
     /// Serialise to TOML.
@@ -866,270 +759,49 @@ impl Case {
         toml::to_string(self).expect("a case always serialises")
     }
 
-    /// Check every range and the geometric feasibility.
+    /// The case as a TOML table (every field with a value).
+    pub fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("a case always serialises")
+    }
+
+    /// Check every field and rule, for every command.
     pub fn validate(&self) -> Result<(), CaseError> {
-        fn positive(field: &str, v: f64) -> Result<(), CaseError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(CaseError::range(field, v, "> 0 (a finite positive number)"))
-            }
-        }
-        fn non_negative(field: &str, v: f64) -> Result<(), CaseError> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(CaseError::range(field, v, ">= 0 (a finite number)"))
-            }
-        }
-        if self.case.name.trim().is_empty() {
-            return Err(CaseError::range("case.name", "\"\"", "a non-empty robot name"));
-        }
-        positive("fluid.density", self.fluid.density)?;
-        positive("fluid.viscosity", self.fluid.viscosity)?;
-        positive("fluid.frequency", self.fluid.frequency)?;
-        positive("fluid.length_unit", self.fluid.length_unit)?;
-        positive("channel.radius", self.channel.radius)?;
-        positive("channel.length", self.channel.length)?;
-        positive("body.radius", self.body.radius)?;
-        non_negative("body.cylinder_length", self.body.cylinder_length)?;
-        non_negative("tail.amplitude", self.tail.amplitude)?;
-        positive("tail.wavelength", self.tail.wavelength)?;
-        positive("tail.length", self.tail.length)?;
-        positive("tail.filament_radius", self.tail.filament_radius)?;
-        if let Some(c) = self.tail.envelope_rate {
-            positive("tail.envelope_rate", c)?;
-        }
-        if let Some(w) = self.tail.envelope_width {
-            positive("tail.envelope_width", w)?;
-        }
-        if !self.tail.phase_deg.is_finite() {
-            return Err(CaseError::range("tail.phase_deg", self.tail.phase_deg, "a finite angle in degrees"));
-        }
-        non_negative("placement.offset", self.placement.offset)?;
-        let max_fillet = 0.5 * self.body.radius.min(self.body.cylinder_length);
-        if !(self.mesh.rim_fillet.is_finite() && self.mesh.rim_fillet >= 0.0 && self.mesh.rim_fillet <= max_fillet) {
-            return Err(CaseError::range(
-                "mesh.rim_fillet",
-                self.mesh.rim_fillet,
-                format!("0 to {max_fillet} (half the body radius or cylinder length)"),
-            ));
-        }
+        self.validate_for(Uses::ALL)
+    }
 
-        for ((field, lo, hi), v) in MESH_SIZE_RANGES.iter().zip(self.mesh.explicit_sizes()) {
-            if let Some(v) = v {
-                if !(v.is_finite() && v >= *lo && v <= *hi) {
-                    return Err(CaseError::range(field, v, format!("{lo} to {hi}")));
-                }
-            }
+    /// Check the fields and rules that the commands `uses` read: each field's range
+    /// ([`schema::FIELDS`]), then the rules across fields ([`checks::RULES`]).
+    pub fn validate_for(&self, uses: Uses) -> Result<(), CaseError> {
+        if let Some((field, value)) = schema::check_ranges(&self.to_table(), uses) {
+            return Err(CaseError::range(field.key, value, field.range.describe()));
         }
+        checks::check(self, uses)
+    }
 
-        if let Some(v) = self.mesh.shell_ratio {
-            let (lo, hi) = SHELL_RATIO_RANGE;
-            if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(CaseError::range("mesh.shell_ratio", v, format!("{lo} to {hi}")));
-            }
-            if self.mesh.tail_form != TailForm::Helix {
-                return Err(CaseError::range(
-                    "mesh.shell_ratio",
-                    v,
-                    "unset with mesh.tail_form = \"straight\" (the shell is for the helical tube)",
-                ));
-            }
-            if self.mesh.shell == Some(false) {
-                return Err(CaseError::range("mesh.shell_ratio", v, "unset with mesh.shell = false (no shell)"));
-            }
+    /// Warnings about settings that hold for the thesis' channels only, when the channel is
+    /// another: the RFT's tuned drags and Lauga's helix-axis offset were fitted to them.
+    pub fn warnings_for(&self, uses: Uses) -> Vec<String> {
+        let thesis_channel = [1.8, 1.2].contains(&self.channel.radius);
+        if !uses.meets(Uses::RFT) || thesis_channel {
+            return Vec::new();
         }
-        if self.mesh.shell == Some(true) && self.mesh.tail_form != TailForm::Helix {
-            return Err(CaseError::range(
-                "mesh.shell",
-                true,
-                "false or unset with mesh.tail_form = \"straight\" (the shell is for the helical tube)",
-            ));
-        }
-        if let Some(layers) = self.mesh.shell_layers {
-            let (lo, hi) = SHELL_LAYERS_RANGE;
-            if !(lo..=hi).contains(&layers) {
-                return Err(CaseError::range("mesh.shell_layers", layers, format!("{lo} to {hi}")));
-            }
-        }
-        let (lo, hi) = SHELL_SIZE_RANGE;
-        let v = self.mesh.shell_size;
-        if !(v.is_finite() && v >= lo && v <= hi) {
-            return Err(CaseError::range("mesh.shell_size", v, format!("{lo} to {hi}")));
-        }
-        if let Some(n) = self.mesh.refill_above {
-            let (lo, hi) = REFILL_ABOVE_RANGE;
-            if n != 0 && !(lo..=hi).contains(&n) {
-                return Err(CaseError::range("mesh.refill_above", n, format!("0 (never) or {lo} to {hi}")));
-            }
-        }
+        vec![format!(
+            "{}: channel.radius = {} is not one of the thesis' channels (1.8, 1.2), but rft.lighthill.axial_drag, \
+             rotational_drag, rft.lauga.axial_drag, rotational_drag and helix_axis_offset are fitted to them",
+            self.case.name,
+            schema::fmt_num(self.channel.radius)
+        )]
+    }
 
-        // Body, wall and far sizes do not depend on the tail form.
-        let sizes = self.mesh.sizes(meshing::geometry::TailShape::Helical);
-        if sizes.shell.is_some() {
-            let most = meshing::shell::largest_size_factor(sizes.tail, self.tail.filament_radius);
-            if self.mesh.shell_size > most {
-                let (lo, hi) = SHELL_SIZE_RANGE;
-                let bound = meshing::shell::MAX_SIZE_OVER_RADIUS;
-                let why = format!(
-                    "the shell's offset tube needs elements of at most {bound} times its radius: shell_size x tail \
-                     size <= {bound} x tail.filament_radius"
-                );
-                let allowed = if most >= lo {
-                    format!(
-                        "{lo} to {:.3} at the tail size {} ({why}; or mesh.shell = false)",
-                        most.min(hi),
-                        sizes.tail
-                    )
-                } else {
-                    format!(
-                        "none at the tail size {}: at most {most:.3}, below the smallest {lo} ({why}); set mesh.shell \
-                         = false, or a tail size of at most {:.4}",
-                        sizes.tail,
-                        bound * self.tail.filament_radius / self.mesh.shell_size,
-                    )
-                };
-                return Err(CaseError::range("mesh.shell_size", self.mesh.shell_size, allowed));
-            }
-        }
-        for (field, v) in
-            [("mesh.tail_size", sizes.tail), ("mesh.body_size", sizes.body), ("mesh.wall_size", sizes.wall)]
-        {
-            if v > sizes.far {
-                return Err(CaseError::range(
-                    field,
-                    fmt_num(v),
-                    format!("<= the far-field size {} (mesh.far_size or the preset's)", fmt_num(sizes.far)),
-                ));
-            }
-        }
-
-        // Geometry before any meshing: the body and the tail must fit in the channel.
-        let r = self.channel.radius;
-        let off = self.placement.offset;
-        if self.body.radius + off >= r {
-            return Err(CaseError::range(
-                "body.radius",
-                self.body.radius,
-                format!(
-                    "< channel.radius - placement.offset = {} (the body would touch or cross the channel wall)",
-                    fmt_num(r - off)
-                ),
-            ));
-        }
-        let reach = self.tail.amplitude + self.tail.filament_radius;
-        if reach + off >= r {
-            return Err(CaseError::range(
-                "tail.amplitude",
-                self.tail.amplitude,
-                format!(
-                    "< channel.radius - placement.offset - tail.filament_radius = {} (the tail would reach the channel wall)",
-                    fmt_num(r - off - self.tail.filament_radius)
-                ),
-            ));
-        }
-        if self.tail.filament_radius >= self.body.radius {
-            return Err(CaseError::range(
-                "tail.filament_radius",
-                self.tail.filament_radius,
-                format!("< body.radius = {} (the tail is attached to the body's rear face)", fmt_num(self.body.radius)),
-            ));
-        }
-        let half_body = self.body.total_length();
-        if self.tail.length + half_body >= self.channel.length {
-            return Err(CaseError::range(
-                "channel.length",
-                self.channel.length,
-                format!(
-                    "> body length + tail length = {} (the swimmer must fit in the channel)",
-                    fmt_num(self.tail.length + half_body)
-                ),
-            ));
-        }
-
-        let rft = &self.rft;
-        positive("rft.tuned_viscosity", rft.tuned_viscosity)?;
-        positive("rft.lighthill.axial_drag", rft.lighthill.drag.axial_drag)?;
-        positive("rft.lighthill.rotational_drag", rft.lighthill.drag.rotational_drag)?;
-        if let Some(mu) = rft.lighthill.thesis_viscosity {
-            positive("rft.lighthill.thesis_viscosity", mu)?;
-        }
-        if !(rft.lighthill.periods.is_finite() && rft.lighthill.periods >= 1.0 && rft.lighthill.periods <= 1000.0) {
-            return Err(CaseError::range("rft.lighthill.periods", rft.lighthill.periods, "1 to 1000"));
-        }
-        positive("rft.lauga.axial_drag", rft.lauga.drag.axial_drag)?;
-        positive("rft.lauga.rotational_drag", rft.lauga.drag.rotational_drag)?;
-        non_negative("rft.lauga.helix_axis_offset", rft.lauga.helix_axis_offset)?;
-        // Lauga's log(2d/r) needs d > r/2 everywhere on the helix turn.
-        let min_wall_distance = r - rft.lauga.helix_axis_offset - self.tail.amplitude;
-        if min_wall_distance <= 0.5 * self.tail.filament_radius {
-            return Err(CaseError::range(
-                "rft.lauga.helix_axis_offset",
-                rft.lauga.helix_axis_offset,
-                format!(
-                    "< channel.radius - tail.amplitude - tail.filament_radius/2 = {} (Lauga's ln(2d/r) needs a wall distance d > r/2)",
-                    fmt_num(r - self.tail.amplitude - 0.5 * self.tail.filament_radius)
-                ),
-            ));
-        }
-        if !(rft.trajectory_revolutions.is_finite()
-            && rft.trajectory_revolutions > 0.0
-            && rft.trajectory_revolutions <= 1e6)
-        {
-            return Err(CaseError::range("rft.trajectory_revolutions", rft.trajectory_revolutions, "> 0 and <= 1e6"));
-        }
-        if self.solver.phases == 0 || self.solver.phases > 360 {
-            return Err(CaseError::range("solver.phases", self.solver.phases, "1 to 360"));
-        }
-        let ale = &self.ale;
-        if !(4..=100_000).contains(&ale.steps_per_revolution) {
-            return Err(CaseError::range("ale.steps_per_revolution", ale.steps_per_revolution, "4 to 100000"));
-        }
-        if !(ale.revolutions > 0.0 && ale.revolutions <= 1000.0) {
-            return Err(CaseError::range("ale.revolutions", ale.revolutions, "> 0 and <= 1000"));
-        }
-        if !(1..=50).contains(&ale.picard_iterations) {
-            return Err(CaseError::range("ale.picard_iterations", ale.picard_iterations, "1 to 50"));
-        }
-        if !(ale.picard_tolerance > 0.0 && ale.picard_tolerance < 1.0) {
-            return Err(CaseError::range("ale.picard_tolerance", ale.picard_tolerance, "> 0 and < 1"));
-        }
-        if !(ale.gmres_tolerance >= 1e-14 && ale.gmres_tolerance <= 1e-3) {
-            return Err(CaseError::range("ale.gmres_tolerance", ale.gmres_tolerance, "1e-14 to 1e-3"));
-        }
-        let wall = self.channel.radius - self.placement.offset;
-        let inner = self.tail.filament_radius + self.tail.amplitude;
-        let r = ale.outer_radius_of(self);
-        if !(r > inner && r <= wall) {
-            return Err(CaseError::range(
-                "ale.outer_radius",
-                r,
-                format!("> tail.amplitude + tail.filament_radius = {inner} and <= channel.radius - placement.offset = {wall}"),
-            ));
-        }
-        let nose = if self.body.nose == Nose::Hemisphere { self.body.radius } else { 0.0 };
-        let behind = 0.5 * self.channel.length - 0.5 * (self.body.cylinder_length + nose + self.tail.length);
-        if !(ale.tip_box > 0.0 && ale.tip_box < behind) {
-            return Err(CaseError::range(
-                "ale.tip_box",
-                ale.tip_box,
-                format!("> 0 and < {behind:.3} (the channel behind the tail)"),
-            ));
-        }
-        Ok(())
+    /// The Reynolds number `rho f D^2 / mu` of the tail's rotation.
+    pub fn reynolds_number(&self) -> f64 {
+        self.fluid.density * self.fluid.frequency * self.fluid.length_unit.powi(2) / self.fluid.viscosity
     }
 
     /// The thesis name of the robot, e.g. `B3*`.
     pub fn name(&self) -> &str {
         &self.case.name
     }
-}
-
-fn fmt_num(x: f64) -> String {
-    let s = format!("{x:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
 }
 
 fn line_col(text: &str, byte: usize) -> (usize, usize) {
