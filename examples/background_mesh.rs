@@ -28,7 +28,13 @@ fn main() {
         (h_tail + 0.25 * dt).min(0.1 + 0.25 * db).min(0.6)
     };
     // Cubes of 0.6 across the channel's bounding box (the cut to the cylinder comes later).
-    let m = meshing::bisection::graded_box([mid - 25.0, -1.8, -1.8], [mid + 25.0, 1.8, 1.8], [84, 6, 6], size, 30);
+    let m = meshing::background::bisection::graded_box(
+        [mid - 25.0, -1.8, -1.8],
+        [mid + 25.0, 1.8, 1.8],
+        [84, 6, 6],
+        size,
+        30,
+    );
     println!(
         "B {b} lambda {lambda} h_tail {h_tail}: {} tets, {} vertices, {:.2} s",
         m.tets.len(),

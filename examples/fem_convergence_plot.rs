@@ -1,6 +1,6 @@
 //! Writes docs/fem/convergence.svg: the manufactured-solution errors against the mesh size.
 //! `cargo run --release --example fem_convergence_plot`
-use helisim::plot::{Chart, Series, XAxis};
+use helisim::plot::{Chart, Marker, Model, Series, XAxis};
 use helisim::validation::{manufactured_convergence, POLYNOMIAL, TRIGONOMETRIC};
 
 fn main() {
@@ -10,8 +10,11 @@ fn main() {
         for (k, name) in ["L2 error of u", "H1 error of u", "L2 error of p"].iter().enumerate() {
             series.push(Series {
                 label: format!("{}: {name}", m.name),
+                model: Model::Palette(series.len() as u8),
+                marker: Marker::nth(k),
                 points: table.iter().map(|(n, _, e)| (1.0 / *n as f64, e[k], None)).collect(),
                 line: true,
+                in_legend: true,
             });
         }
     }
@@ -21,8 +24,11 @@ fn main() {
     for (order, base, label) in [(3, e8[0], "slope 3"), (2, e8[1], "slope 2")] {
         series.push(Series {
             label: label.into(),
+            model: Model::Palette(6 + order as u8 % 2),
+            marker: Marker::Cross,
             points: [0.5, 0.25, 0.125].iter().map(|&h: &f64| (h, base * (h / 0.125).powi(order), None)).collect(),
             line: true,
+            in_legend: true,
         });
     }
     let chart = Chart {
@@ -32,7 +38,10 @@ fn main() {
         x_axis: XAxis::Log,
         y_log: true,
         series,
+        marker_legend: Vec::new(),
     };
-    helisim::atomic::write(std::path::Path::new("docs/fem/convergence.svg"), chart.to_svg().as_bytes()).unwrap();
-    eprintln!("wrote docs/fem/convergence.svg");
+    let svg = std::path::Path::new("docs/methods/convergence.svg");
+    helisim::output::write_atomic(svg, chart.svg().unwrap().as_bytes()).unwrap();
+    chart.write_png(&svg.with_extension("png")).unwrap();
+    eprintln!("wrote {} and .png", svg.display());
 }

@@ -32,12 +32,12 @@ fn main() {
             "carved part: {} tets, ratio {}, offset tube size {:.4}, dihedral {:.2}..{:.2}",
             r.quality.tets, offset.ratio, outer.tail, r.quality.min_dihedral, r.quality.max_dihedral
         );
-        std::fs::write(&a[2], meshing::gmsh::write_msh(&m)).unwrap();
+        std::fs::write(&a[2], meshing::io::gmsh::write_msh(&m)).unwrap();
         return;
     }
     // Unchecked: another mesher's flat elements on a curved boundary can invert, and
     // `shell_on_carved` straightens those as the mesher does its own.
-    let carved = meshing::gmsh::read_msh_unchecked(&std::fs::read_to_string(&a[2]).unwrap()).unwrap();
+    let carved = meshing::io::gmsh::read_msh_unchecked(&std::fs::read_to_string(&a[2]).unwrap()).unwrap();
     carved.check_topology().unwrap();
     let cq = carved.quality();
     let (mesh, stats) = shell_on_carved(&carved, &offset, &d, shell.layers).unwrap();

@@ -164,10 +164,8 @@ pub fn render(case: &Case) -> String {
             let unit = if f.unit.is_empty() { String::new() } else { format!("[{}] ", f.unit) };
             let value = crate::case::schema::lookup(&table, f.key);
             match (value, f.default) {
-                (Some(v), d) => {
-                    if f.template || f.default_value().as_ref() != Some(v) || d == FieldDefault::Required {
-                        lines.push(format!("{name} = {}   # {unit}{}", toml_value(v), f.doc));
-                    }
+                (Some(v), d) if f.template || f.default_value().as_ref() != Some(v) || d == FieldDefault::Required => {
+                    lines.push(format!("{name} = {}   # {unit}{}", toml_value(v), f.doc));
                 }
                 (None, FieldDefault::Unset(why)) if f.template => {
                     lines.push(format!("# {name} =   # {unit}{}; unset: {why}", f.doc));

@@ -13,11 +13,13 @@
 //! - [`side_by_side`]: independent solves at once, each on its share of the cores.
 
 pub mod ale;
-pub mod atomic;
+pub mod app;
 pub mod case;
 pub mod catalogue;
 pub mod compare;
 pub mod fem;
+pub mod fingerprint;
+pub mod output;
 pub mod plot;
 pub mod quadrature;
 pub mod record;

@@ -30,6 +30,14 @@ pub enum TableError {
         /// Fields expected.
         expected: usize,
     },
+    /// Not CSV.
+    #[error("{table}: not a CSV table: {reason}")]
+    Malformed {
+        /// Table name.
+        table: String,
+        /// What the CSV reader said.
+        reason: String,
+    },
     /// A column is missing.
     #[error("{table}: no column `{column}`")]
     MissingColumn {
@@ -50,6 +58,16 @@ pub enum TableError {
         /// Cell text.
         value: String,
     },
+    /// A table whose conventions `cases/reference/tables.csv` does not declare.
+    #[error(
+        "{table}: not a declared reference table (known: {known}); its columns' meaning and signs would be guesses"
+    )]
+    Undeclared {
+        /// Table name.
+        table: String,
+        /// The declared tables.
+        known: String,
+    },
     /// Unknown table name.
     #[error("no built-in reference table `{0}` (known: robots, experiments_channel1, experiments_channel2, rft_channel1, rft_channel2, comsol_channel1_center, comsol_channel1_offcenter, comsol_channel2_center)")]
     Unknown(String),
@@ -66,44 +84,31 @@ pub struct Table {
     pub rows: Vec<Vec<String>>,
 }
 
-/// Split one CSV line, honouring double quotes (`""` inside quotes is a quote).
-fn split_csv_line(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 impl Table {
-    /// Parse CSV text.
+    /// Parse CSV text (RFC 4180: quoted cells may hold commas).
     pub fn parse(name: &str, text: &str) -> Result<Self, TableError> {
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-        let header = lines.next().map(|(_, l)| split_csv_line(l)).unwrap_or_default();
+        let mut rd = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(text.as_bytes());
+        let header: Vec<String> = rd
+            .headers()
+            .map_err(|e| TableError::Malformed { table: name.into(), reason: e.to_string() })?
+            .iter()
+            .map(str::to_string)
+            .collect();
         let mut rows = Vec::new();
-        for (i, l) in lines {
-            let r = split_csv_line(l);
+        for (i, r) in rd.records().enumerate() {
+            let r = r.map_err(|e| TableError::Malformed { table: name.into(), reason: e.to_string() })?;
+            if r.iter().all(|c| c.trim().is_empty()) {
+                continue;
+            }
             if r.len() != header.len() {
                 return Err(TableError::Ragged {
                     table: name.into(),
-                    line: i + 1,
+                    line: r.position().map_or(i + 2, |p| p.line() as usize),
                     found: r.len(),
                     expected: header.len(),
                 });
             }
-            rows.push(r);
+            rows.push(r.iter().map(str::to_string).collect());
         }
         Ok(Self { name: name.to_string(), header, rows })
     }

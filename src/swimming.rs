@@ -25,8 +25,9 @@ use meshing::swimmer::MeshSizes;
 use meshing::{Envelope, TetMesh};
 
 use crate::case::{Case, Nose, TailForm};
+use crate::fem::mobility::{PartLoads, Resistance};
 use crate::fem::solver::SolverError;
-use crate::fem::stokes::{Loads, Stokes, StokesSolution};
+use crate::fem::stokes::{Stokes, StokesSolution};
 
 /// The meshed geometry of a case: the true helical tube gets the smooth Gaussian root ramp with
 /// the case's `tail.envelope_width` (default `s0 = 0.3`, DESIGN.md section 3), whatever envelope
@@ -88,12 +89,6 @@ pub struct AxialLoad {
 }
 
 impl AxialLoad {
-    fn force(&self) -> f64 {
-        self.body_force + self.tail_force
-    }
-    fn torque(&self) -> f64 {
-        self.body_torque + self.tail_torque
-    }
     fn scaled(&self, s: f64) -> AxialLoad {
         AxialLoad {
             body_force: s * self.body_force,
@@ -149,6 +144,10 @@ pub struct FreeSwimming {
     /// The lab-frame flow of the free-swimming state at the mesh nodes.
     #[serde(skip)]
     pub flow: NodalFlow,
+    /// The traction of the fluid on the swimmer in the free-swimming state, at the nodes of its
+    /// surface (`mu* = 1`: in units of `mu f`).
+    #[serde(skip)]
+    pub traction: Vec<(u32, [f64; 3])>,
 }
 
 /// A flow field at the nodes of a P2 mesh: velocity (3 per node) and pressure (the P1 pressure,
@@ -203,15 +202,7 @@ pub fn nodal_flow(mesh: &TetMesh, th: &crate::fem::taylor_hood::TaylorHood, valu
     NodalFlow { velocity, pressure }
 }
 
-/// How the tail's surface moves at unit rate (DESIGN.md section 4).
-#[derive(Debug, Clone, Copy)]
-pub enum TailMotion<'a> {
-    /// Rigid rotation about x: `v = e_x x x`.
-    RigidRotation,
-    /// The thesis' travelling wave: each y-z section of the tail translates on a circle with its
-    /// centre-line point, `v = e_x x (0, c_y(-x), c_z(-x))` (no spin about the centre line).
-    TravellingWave(&'a meshing::Helix),
-}
+pub use crate::fem::mobility::TailMotion;
 
 /// Solve the free-swimming problem on `mesh` (markers WALL, INLET, OUTLET, BODY, TAIL; the tail
 /// rigid, turning about the x axis). `chi` is +1 for a left-handed helix.
@@ -219,73 +210,68 @@ pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverErr
     free_swimming_with(mesh, chi, TailMotion::RigidRotation)
 }
 
-/// [`free_swimming`] with the given tail motion.
+/// [`free_swimming`] with the given tail motion: the unit problems of [`Resistance::compute`]
+/// (the swimmer translating along x, turning about x, the tail turning) on one factorisation,
+/// balanced by [`Resistance::axial_swimming`].
 pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Result<FreeSwimming, SolverError> {
     let t0 = Instant::now();
     let stokes = Stokes::new(mesh, 1.0, &[markers::WALL, markers::BODY, markers::TAIL], false)?;
     let t_factor = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let spin = |w: f64, x: [f64; 3]| [0.0, -w * x[2], w * x[1]];
-    let translate = |m: u8, _x: [f64; 3]| if m == markers::WALL { [0.0; 3] } else { [1.0, 0.0, 0.0] };
-    let body_turn = |m: u8, x: [f64; 3]| if m == markers::BODY { spin(1.0, x) } else { [0.0; 3] };
-    let tail_turn = |m: u8, x: [f64; 3]| {
-        if m != markers::TAIL {
-            return [0.0; 3];
-        }
-        match motion {
-            TailMotion::RigidRotation => spin(1.0, x),
-            TailMotion::TravellingWave(h) => {
-                let c = h.point(-x[0].clamp(-h.length(), 0.0));
-                spin(1.0, [x[0], c[1], c[2]])
-            }
-        }
-    };
-    let problems: [&(dyn Fn(u8, [f64; 3]) -> [f64; 3] + Sync); 3] = [&translate, &body_turn, &tail_turn];
-    let loads = problems.map(|p| Loads { dirichlet: p, traction: &[], body_force: None });
-    let sols: Vec<StokesSolution> = stokes.solve_many(&[&loads[0], &loads[1], &loads[2]])?;
-    let mut reaction = Vec::new();
-    let mut traction = Vec::new();
-    for sol in &sols {
-        let load = |f: &dyn Fn(u8) -> ([f64; 3], [f64; 3])| {
-            let (fb, tb) = f(markers::BODY);
-            let (ft, tt) = f(markers::TAIL);
-            AxialLoad { body_force: fb[0], body_torque: tb[0], tail_force: ft[0], tail_torque: tt[0] }
-        };
-        reaction.push(load(&|m| stokes.reaction(sol, m, [0.0; 3])));
-        traction.push(load(&|m| stokes.traction_integral(sol, m, [0.0; 3])));
-    }
     let tail_rate = -chi * 2.0 * PI;
-    let balance = |l: &[AxialLoad]| {
-        // [F_a F_b; T_a T_b] [U; W] = -w_t [F_c; T_c]
-        let (a, b, c, d) = (l[0].force(), l[1].force(), l[0].torque(), l[1].torque());
-        let (e, f) = (-tail_rate * l[2].force(), -tail_rate * l[2].torque());
-        let det = a * d - b * c;
-        ((e * d - b * f) / det, (a * f - c * e) / det)
+    let res = Resistance::compute(&stokes, [0.0; 3], motion, &[0, 3])?;
+    let swim = res.axial_swimming(tail_rate).ok_or(SolverError::Singular)?;
+    let axial = |p: &PartLoads| AxialLoad {
+        body_force: p.body[0],
+        body_torque: p.body[3],
+        tail_force: p.tail[0],
+        tail_torque: p.tail[3],
     };
-    let (u, w) = balance(&reaction);
-    let (ut, wt) = balance(&traction);
-    let coef = [u, w, tail_rate];
-    let values: Vec<f64> =
-        (0..sols[0].values.len()).map(|i| (0..3).map(|k| coef[k] * sols[k].values[i]).sum()).collect();
+    let reaction: Vec<AxialLoad> = swim.unit.iter().map(axial).collect();
+    // The same balance with the traction integrals instead of the reactions: a discretisation
+    // indicator.
+    let weights = res.superposition(&swim, tail_rate);
+    let traction_of = |sol: &StokesSolution| {
+        let (fb, tb) = stokes.traction_integral(sol, markers::BODY, [0.0; 3]);
+        let (ft, tt) = stokes.traction_integral(sol, markers::TAIL, [0.0; 3]);
+        PartLoads { body: [fb[0], fb[1], fb[2], tb[0], tb[1], tb[2]], tail: [ft[0], ft[1], ft[2], tt[0], tt[1], tt[2]] }
+    };
+    let by_traction = Resistance {
+        origin: res.origin,
+        rigid: {
+            let mut r = [None; 6];
+            r[0] = Some(traction_of(&res.solutions[0]));
+            r[3] = Some(traction_of(&res.solutions[1]));
+            r
+        },
+        coupling: traction_of(&res.solutions[2]),
+        body_rotation: res.body_rotation.map(|_| traction_of(&res.solutions[3])),
+        solutions: Vec::new(),
+    };
+    let (ut, wt) = by_traction.axial_swimming(tail_rate).map_or((f64::NAN, f64::NAN), |s| (s.u, s.body_rate));
+    let (u, w) = (swim.u, swim.body_rate);
+    let values: Vec<f64> = (0..res.solutions[0].values.len())
+        .map(|i| weights.iter().zip(&res.solutions).map(|(c, s)| c * s.values[i]).sum())
+        .collect();
     let flow = nodal_flow(mesh, &stokes.dofs(), &values);
-    let combined = StokesSolution { values, residual: Vec::new(), stats: sols[0].stats };
+    let traction = stokes.nodal_traction_of(&values, &[markers::BODY, markers::TAIL]);
+    let combined = StokesSolution { values, residual: Vec::new(), stats: res.solutions[0].stats };
     let q = stokes.flux(&combined, markers::OUTLET);
     let q_in = stokes.flux(&combined, markers::INLET);
     let flux_imbalance = (q_in + q) / q_in.abs().max(q.abs()).max(f64::MIN_POSITIVE);
-    // A discretisation indicator for the far field (docs/meshing.md, "Long far-field cells"): the
-    // weak flux through four cross-sections, which a locally conservative field would share
-    // with the outlet.
-    if std::env::var("HELISIM_FLUX_DEBUG").is_ok() {
+    // The far field's weak flux through four cross-sections, which a locally conservative field
+    // would share with the outlet (docs/methods/meshing.md, "Long far-field cells").
+    if log::log_enabled!(log::Level::Debug) {
         let (lo, hi) =
             mesh.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
-        let sections: Vec<(f64, f64)> = [0.15, 0.3, 0.7, 0.85]
+        let sections: Vec<String> = [0.15, 0.3, 0.7, 0.85]
             .iter()
             .map(|f| {
                 let c = lo + f * (hi - lo);
-                (c, stokes.flux_at(&combined, c, 3.0))
+                format!("{c:.2}: {:.6e}", stokes.flux_at(&combined, c, 3.0))
             })
             .collect();
-        eprintln!("flux: outlet {q:.6e} inlet {q_in:.6e} sections {sections:?}");
+        log::debug!("flux: outlet {q:.6e}, inlet {q_in:.6e}, sections {}", sections.join(", "));
     }
     let loads = reaction[0].scaled(u).add(&reaction[1].scaled(w)).add(&reaction[2].scaled(tail_rate));
     // The tail's load is balanced by the motor: the motor torque on the tail is -T_tail.
@@ -306,7 +292,8 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
         omega_star_traction: -wt * sign,
         dofs: (stokes.dofs().len(), stokes.free_dofs()),
         seconds: (t_factor, t1.elapsed().as_secs_f64()),
-        solves: sols.iter().map(|s| (s.stats.refinements, s.stats.residual)).collect(),
+        solves: res.solutions.iter().map(|s| (s.stats.refinements, s.stats.residual)).collect(),
         flow,
+        traction,
     })
 }

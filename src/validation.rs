@@ -371,6 +371,35 @@ pub fn rotating_sphere() -> (Vec<Check>, Vec<TorqueRow>) {
 }
 
 /// Every check, in the order `helisim validate` prints them.
+/// The checks as a markdown table (`helisim validate`).
+pub fn table(checks: &[Check]) -> String {
+    let mut s =
+        String::from("| problem | quantity | computed | exact | rel. error | tolerance | DOFs | time [s] | |\n");
+    s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---|\n");
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4e}"));
+    for c in checks {
+        let verdict = if c.exact.is_none() {
+            "reported"
+        } else if c.passed {
+            "ok"
+        } else {
+            "FAILED"
+        };
+        s.push_str(&format!(
+            "| {} | {} | {:.6e} | {} | {} | {} | {} | {:.1} | {verdict} |\n",
+            c.problem,
+            c.quantity,
+            c.computed,
+            opt(c.exact),
+            opt(c.rel_error),
+            opt(c.tolerance),
+            c.dofs,
+            c.seconds
+        ));
+    }
+    s.trim_end().to_string()
+}
+
 pub fn all_checks() -> Vec<Check> {
     let mut out = Vec::new();
     out.extend(manufactured_convergence(&TRIGONOMETRIC).0);

@@ -1,30 +1,39 @@
 //! VTK output for ParaView: XML unstructured grids (`.vtu`) with quadratic cells in VTK's node
-//! order, through `vtkio`, and `.pvd` collections for time series. Files are written atomically
-//! ([`crate::atomic`]).
+//! order, through `vtkio`, and `.pvd` collections. Files are written atomically.
+//!
+//! Every file carries, as VTK field data (`FieldData`, which vtkio does not write and this module
+//! adds to its XML), a string array `notes`: the unit and frame of each array and the marker codes
+//! (docs/reference/outputs.md lists them). Boundary files have an Int32 cell array `marker`:
+//! 1 wall, 2 inlet, 3 outlet, 4 body, 5 tail ([`meshing::mesh::markers`]).
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use meshing::mesh::markers;
+use meshing::mesh::{markers, Marker};
 use meshing::TetMesh;
 use vtkio::model::{
     Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, UnstructuredGridPiece, Version,
     VertexNumbers, Vtk,
 };
 
-/// Errors writing VTK files.
-#[derive(Debug, thiserror::Error)]
-pub enum VtkError {
-    /// vtkio failed to serialise.
-    #[error("VTK serialisation failed: {0}")]
-    Vtk(String),
-    /// Writing the file failed.
-    #[error("writing {path}: {source}")]
-    Io {
-        /// File.
-        path: String,
-        /// OS error.
-        source: std::io::Error,
-    },
+use crate::output::IoError;
+
+/// The names of the arrays helisim writes.
+pub mod names {
+    /// Velocity in the lab frame (3 components).
+    pub const VELOCITY_LAB: &str = "velocity_lab";
+    /// Velocity relative to the swimmer's forward motion (the lab velocity minus `U e_x`).
+    pub const VELOCITY_SWIMMER: &str = "velocity_swimmer_frame";
+    /// Pressure.
+    pub const PRESSURE: &str = "pressure";
+    /// Vorticity `curl u` at each element's centroid (cell data).
+    pub const VORTICITY: &str = "vorticity";
+    /// Traction of the fluid on the swimmer, force per area (3 components).
+    pub const TRACTION: &str = "traction";
+    /// Velocity of the moving mesh (ALE).
+    pub const MESH_VELOCITY: &str = "mesh_velocity";
+    /// Boundary marker of each face (cell data, Int32).
+    pub const MARKER: &str = "marker";
 }
 
 /// A named field on points or cells: `components` values per entry.
@@ -55,79 +64,204 @@ impl Field {
         };
         Attribute::DataArray(arr.with_data(self.values.clone()))
     }
+    /// The same field on a subset of the points (`old` indices, in the new order).
+    fn restricted(&self, old: &[u32]) -> Field {
+        let c = self.components as usize;
+        let values =
+            old.iter().flat_map(|&i| self.values[c * i as usize..c * (i as usize + 1)].iter().copied()).collect();
+        Field { name: self.name.clone(), components: self.components, values }
+    }
+}
+
+/// A grid to write, with its notes (the `FieldData` string array).
+pub struct Document {
+    vtk: Vtk,
+    notes: Vec<String>,
+}
+
+impl Document {
+    /// The same grid with `notes` added to its field data.
+    pub fn with_notes(mut self, notes: &[String]) -> Self {
+        self.notes.extend_from_slice(notes);
+        self
+    }
 }
 
 fn grid(
-    points: &[[f64; 3]],
+    points: Vec<f64>,
     connectivity: Vec<u64>,
     offsets: Vec<u64>,
     types: Vec<CellType>,
-    point_data: &[Field],
-    cell_data: &[Field],
+    point: Vec<Attribute>,
+    cell: Vec<Attribute>,
 ) -> Vtk {
-    let flat: Vec<f64> = points.iter().flat_map(|p| p.iter().copied()).collect();
     Vtk {
         version: Version::new((1, 0)),
         title: "helisim".into(),
         byte_order: ByteOrder::LittleEndian,
         file_path: None,
         data: DataSet::inline(UnstructuredGridPiece {
-            points: flat.into(),
+            points: points.into(),
             cells: Cells { cell_verts: VertexNumbers::XML { connectivity, offsets }, types },
-            data: Attributes {
-                point: point_data.iter().map(Field::attribute).collect(),
-                cell: cell_data.iter().map(Field::attribute).collect(),
-            },
+            data: Attributes { point, cell },
         }),
     }
 }
 
-/// The volume mesh as VTK_QUADRATIC_TETRA cells, with a `region` cell field (1: fluid) and
-/// the given fields.
-pub fn volume(mesh: &TetMesh, point_data: &[Field], cell_data: &[Field]) -> Vtk {
+/// The volume mesh as VTK_QUADRATIC_TETRA cells with the given point and cell fields.
+pub fn volume(mesh: &TetMesh, point_data: &[Field], cell_data: &[Field]) -> Document {
     let connectivity: Vec<u64> = mesh.tets.iter().flat_map(|t| t.iter().map(|&n| n as u64)).collect();
     let offsets: Vec<u64> = (1..=mesh.tets.len() as u64).map(|k| 10 * k).collect();
-    let mut cells = vec![Field::scalar("region", vec![1.0; mesh.tets.len()])];
-    cells.extend_from_slice(cell_data);
-    grid(&mesh.points, connectivity, offsets, vec![CellType::QuadraticTetra; mesh.tets.len()], point_data, &cells)
-}
-
-/// The boundary as VTK_QUADRATIC_TRIANGLE cells with a `marker` cell field (1 wall, 2 inlet,
-/// 3 outlet, 4 body, 5 tail) and the given point fields (on all mesh nodes).
-pub fn boundary(mesh: &TetMesh, point_data: &[Field]) -> Vtk {
-    let connectivity: Vec<u64> =
-        mesh.faces.iter().flat_map(|f| mesh.face_global_nodes(f).into_iter().map(|n| n as u64)).collect();
-    let offsets: Vec<u64> = (1..=mesh.faces.len() as u64).map(|k| 6 * k).collect();
-    let marker = Field::scalar("marker", mesh.faces.iter().map(|f| f.marker as f64).collect());
-    grid(
-        &mesh.points,
+    let flat = mesh.points.iter().flat_map(|p| p.iter().copied()).collect();
+    let vtk = grid(
+        flat,
         connectivity,
         offsets,
-        vec![CellType::QuadraticTriangle; mesh.faces.len()],
-        point_data,
-        &[marker],
-    )
+        vec![CellType::QuadraticTetra; mesh.tets.len()],
+        point_data.iter().map(Field::attribute).collect(),
+        cell_data.iter().map(Field::attribute).collect(),
+    );
+    Document { vtk, notes: Vec::new() }
 }
 
-/// Write a `.vtu` file atomically.
-pub fn write(vtk: Vtk, path: &Path) -> Result<(), VtkError> {
+/// The boundary faces with the markers `keep` as VTK_QUADRATIC_TRIANGLE cells, on the points they
+/// use only, with an Int32 `marker` cell array and `point_data` (given on every mesh node)
+/// restricted to those points; `extra` gives values on some nodes only (node, value), zero
+/// elsewhere on the surface.
+/// Values on some nodes of a surface: `(name, [(node, value)])`.
+type NodeValues<'a> = (String, &'a [(u32, [f64; 3])]);
+
+fn surface(mesh: &TetMesh, keep: &[Marker], point_data: &[Field], extra: &[NodeValues]) -> Document {
+    let faces: Vec<_> = mesh.faces.iter().filter(|f| keep.contains(&f.marker)).collect();
+    let mut new_index: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut old: Vec<u32> = Vec::new();
+    let mut connectivity = Vec::with_capacity(6 * faces.len());
+    for f in &faces {
+        for n in mesh.face_global_nodes(f) {
+            let k = *new_index.entry(n).or_insert_with(|| {
+                old.push(n);
+                (old.len() - 1) as u32
+            });
+            connectivity.push(k as u64);
+        }
+    }
+    let flat: Vec<f64> = old.iter().flat_map(|&i| mesh.points[i as usize]).collect();
+    let mut point: Vec<Attribute> = point_data.iter().map(|f| f.restricted(&old).attribute()).collect();
+    for (name, values) in extra {
+        let mut v = vec![0.0; 3 * old.len()];
+        for (n, x) in values.iter() {
+            if let Some(&k) = new_index.get(n) {
+                v[3 * k as usize..3 * k as usize + 3].copy_from_slice(x);
+            }
+        }
+        point.push(Field::vector(name, v).attribute());
+    }
+    let marker: Vec<i32> = faces.iter().map(|f| f.marker as i32).collect();
+    let cell = vec![Attribute::DataArray(DataArray::scalars(names::MARKER, 1).with_data(marker))];
+    let offsets: Vec<u64> = (1..=faces.len() as u64).map(|k| 6 * k).collect();
+    let vtk = grid(flat, connectivity, offsets, vec![CellType::QuadraticTriangle; faces.len()], point, cell);
+    Document { vtk, notes: vec![marker_note()] }
+}
+
+/// The whole boundary with its markers (`helisim mesh`'s `.boundary.vtu`).
+pub fn boundary(mesh: &TetMesh) -> Document {
+    let all = [markers::WALL, markers::INLET, markers::OUTLET, markers::BODY, markers::TAIL];
+    surface(mesh, &all, &[], &[])
+}
+
+/// The swimmer's surface (body and tail) with the pressure and velocity of `flow` and the
+/// traction `traction` (per surface node).
+pub fn swimmer_surface(mesh: &TetMesh, flow: &crate::swimming::NodalFlow, traction: &[(u32, [f64; 3])]) -> Document {
+    let fields = [
+        Field::scalar(names::PRESSURE, flow.pressure.clone()),
+        Field::vector(names::VELOCITY_LAB, flow.velocity.clone()),
+    ];
+    surface(mesh, &[markers::BODY, markers::TAIL], &fields, &[(names::TRACTION.to_string(), traction)])
+}
+
+/// The swimmer's surface alone, with its markers (ALE snapshots add their fields through
+/// [`swimmer_surface`]).
+pub fn swimmer_markers(mesh: &TetMesh) -> Document {
+    surface(mesh, &[markers::BODY, markers::TAIL], &[], &[])
+}
+
+/// The channel's boundary: wall, inlet, outlet.
+pub fn channel_surface(mesh: &TetMesh) -> Document {
+    surface(mesh, &[markers::WALL, markers::INLET, markers::OUTLET], &[], &[])
+}
+
+fn marker_note() -> String {
+    let codes: Vec<String> = (1..=5).map(|m| format!("{m} {}", markers::name(m))).collect();
+    format!("marker (cell data, Int32): {}", codes.join(", "))
+}
+
+/// The notes on units and frames of a run's arrays (`workflow`: `run` or `ale`).
+pub fn units_note(case: &crate::case::Case, workflow: &str) -> Vec<String> {
+    let f = case.fluid.frequency;
+    let d = case.fluid.length_unit;
+    let mu = case.fluid.viscosity;
+    let mut v = vec![
+        format!(
+            "lengths: in units of D = {d} m; velocities (velocity_lab, velocity_swimmer_frame{}): in units of f D = {} m/s",
+            if workflow == "ale" { ", mesh_velocity" } else { "" },
+            f * d
+        ),
+        format!("velocity_lab: lab frame (channel at rest); velocity_swimmer_frame: velocity_lab minus U e_x, x along the swimmer axis towards the nose"),
+        format!("pressure: in units of mu f = {} Pa (zero at the channel's open ends); traction: force per area of the fluid on the swimmer, lab frame, in units of mu f = {} Pa", mu * f, mu * f),
+        format!("vorticity: in units of f = {f} Hz, at element centroids"),
+    ];
+    v.push(format!("case {} ({}), helisim {}", case.case.name, case.case.set.as_str(), crate::record::HELISIM_VERSION));
+    v
+}
+
+/// Write a document as a `.vtu` file, atomically.
+pub fn write(doc: Document, path: &Path) -> Result<(), IoError> {
     let mut buf = Vec::new();
-    vtk.write_xml(&mut buf).map_err(|e| VtkError::Vtk(format!("{e:?}")))?;
-    crate::atomic::write(path, &buf).map_err(|source| VtkError::Io { path: path.display().to_string(), source })
+    doc.vtk
+        .write_xml(&mut buf)
+        .map_err(|e| IoError::new(path, std::io::Error::other(format!("VTK serialisation: {e:?}"))))?;
+    let text = insert_field_data(&String::from_utf8_lossy(&buf), &doc.notes);
+    crate::output::write_atomic(path, text.as_bytes())
 }
 
-/// Write a ParaView collection (`.pvd`) of `(time, file)` entries, file names relative to the
+/// The XML with a `FieldData` element holding `notes` as a VTK string array, right after the
+/// `<UnstructuredGrid>` tag (where VTK's own writers put it).
+fn insert_field_data(xml: &str, notes: &[String]) -> String {
+    if notes.is_empty() {
+        return xml.to_string();
+    }
+    let Some(start) = xml.find("<UnstructuredGrid") else { return xml.to_string() };
+    let Some(end) = xml[start..].find('>') else { return xml.to_string() };
+    let at = start + end + 1;
+    let mut codes = String::new();
+    for n in notes {
+        for b in n.bytes() {
+            codes.push_str(&b.to_string());
+            codes.push(' ');
+        }
+        codes.push_str("0\n");
+    }
+    let field = format!(
+        "\n<FieldData>\n<Array type=\"String\" Name=\"notes\" NumberOfTuples=\"{}\" format=\"ascii\">\n{codes}</Array>\n</FieldData>",
+        notes.len()
+    );
+    format!("{}{field}{}", &xml[..at], &xml[at..])
+}
+
+/// A ParaView collection (`.pvd`) of `(time, part, file)` entries, file names relative to the
 /// collection's folder.
-pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<(), VtkError> {
-    let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n");
-    for (t, file) in entries {
-        s.push_str(&format!("    <DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"));
+pub fn pvd(entries: &[(f64, usize, String)]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, part, file) in entries {
+        s.push_str(&format!("    <DataSet timestep=\"{t:e}\" group=\"\" part=\"{part}\" file=\"{file}\"/>\n"));
     }
     s.push_str("  </Collection>\n</VTKFile>\n");
-    crate::atomic::write(path, s.as_bytes()).map_err(|source| VtkError::Io { path: path.display().to_string(), source })
+    s
 }
 
-/// Names of the boundary markers, for legends.
-pub fn marker_legend() -> String {
-    (1..=5).map(|m| format!("{m} = {}", markers::name(m))).collect::<Vec<_>>().join(", ")
+/// Write a ParaView collection atomically.
+pub fn write_pvd(path: &Path, entries: &[(f64, usize, String)]) -> Result<(), IoError> {
+    crate::output::write_atomic(path, pvd(entries).as_bytes())
 }

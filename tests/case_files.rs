@@ -17,7 +17,7 @@ fn checked_in_case_files_are_what_the_catalogue_generates() {
 
 #[test]
 fn every_checked_in_case_file_loads() {
-    let cases = helisim::case::load_cases(&[repo().join("cases")]).unwrap();
+    let cases = helisim::case::load_cases(&[repo().join("cases")], helisim::case::Uses::ALL).unwrap();
     assert_eq!(cases.len(), 15 + 9 + 15 + 11 + 5);
 }
 
@@ -136,7 +136,11 @@ fn only_the_shelled_mesh_takes_the_faster_grading() {
     let isotropic = sizes("shell = false", TailShape::Helical);
     assert_eq!((isotropic.shell, isotropic.grading), (None, meshing::swimmer::ISOTROPIC_GRADING));
     assert_eq!((isotropic.tail, isotropic.body), (shelled.tail, shelled.body));
-    assert_eq!(sizes("tail_form = \"straight\"", TailShape::Straight).grading, 0.8);
+    // The straight cylinder is the travelling wave's form (the rigid helix turns the helical tube).
+    assert_eq!(
+        sizes("tail_form = \"straight\"\n[solver]\ntail_model = \"travelling-wave\"", TailShape::Straight).grading,
+        0.8
+    );
     assert_eq!(sizes("", TailShape::Sheared).grading, 0.8);
     assert_eq!(sizes("shell = false\ngrading = 1.2", TailShape::Helical).grading, 1.2);
     assert_eq!(sizes("grading = 0.6", TailShape::Helical).grading, 0.6);
@@ -192,7 +196,9 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
     assert_eq!(default.mesh.sizes(TailShape::Sheared).shell, None, "the sheared cylinder takes no shell");
     let off = Case::from_toml_str(&with("shell = false"), "min").unwrap();
     assert_eq!(off.mesh.sizes(helical).shell, None, "shell = false meshes isotropically");
-    let straight = Case::from_toml_str(&with("tail_form = \"straight\""), "min").unwrap();
+    let straight =
+        Case::from_toml_str(&with("tail_form = \"straight\"\n[solver]\ntail_model = \"travelling-wave\""), "min")
+            .unwrap();
     assert_eq!(straight.mesh.sizes(TailShape::Straight).shell, None);
     let c = Case::from_toml_str(&with("shell_ratio = 2.5\nshell_layers = 4"), "min").unwrap();
     assert_eq!(c.mesh.sizes(helical).shell, Some(Shell { ratio: 2.5, layers: 4, size: 1.15 }));

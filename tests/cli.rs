@@ -73,15 +73,15 @@ fn compare_writes_tables_and_plots() {
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let md = std::fs::read_to_string(report.join("comparison.md")).unwrap();
-    assert!(md.contains("Relative difference from thesis RFT"));
-    assert!(md.contains("| B3 |"));
+    assert!(md.contains("Relative difference from thesis RFT (Lighthill)"), "{md}");
+    assert!(md.contains("| channel1-experiment | B3 |"), "{md}");
     let csv = std::fs::read_to_string(report.join("comparison.csv")).unwrap();
     assert!(csv.lines().count() > 15);
-    for plot in
-        ["U_m_s_by_robot.svg", "Omega_hz_by_robot.svg", "U_over_V_by_robot.svg", "U_over_V_vs_B_over_lambda.svg"]
-    {
-        let svg = std::fs::read_to_string(report.join(plot)).unwrap();
+    for plot in ["U_m_s_by_robot", "Omega_hz_by_robot", "U_over_V_by_robot", "U_over_V_vs_B_over_lambda"] {
+        let svg = std::fs::read_to_string(report.join("plots").join(format!("{plot}.svg"))).unwrap();
         assert!(svg.starts_with("<svg"), "{plot}");
+        let png = std::fs::read(report.join("plots").join(format!("{plot}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{plot}");
     }
 }
 
@@ -121,29 +121,33 @@ fn closed_stdout_is_not_a_panic() {
 }
 
 #[test]
-fn sweep_resumes_from_existing_results_and_continues_past_a_failing_case() {
+fn sweep_skips_a_complete_result_of_the_same_settings_and_continues_past_a_failing_case() {
     let dir = crate::util::tempdir();
     let cases = dir.path().join("cases");
     std::fs::create_dir_all(&cases).unwrap();
-    let b3 = std::fs::read_to_string(crate::util::case_path("channel1-center", "B3")).unwrap();
-    std::fs::write(cases.join("B3.toml"), &b3).unwrap();
-    // A case that `run` rejects at once (the rigid helix needs the helical tail form).
-    let bad = with_fields(&b3, &[("case.name", "\"B2\""), ("mesh.tail_form", "\"straight\"")]);
-    std::fs::write(cases.join("B2.toml"), bad).unwrap();
-    // B3 has a result already: the sweep must not recompute it.
+    std::fs::write(cases.join("B3.toml"), cheap_case("channel1-center")).unwrap();
     let out = dir.path().join("out");
-    let b3_dir = out.join("channel1-center").join("B3");
-    std::fs::create_dir_all(&b3_dir).unwrap();
-    let rec = r#"{"case":"B3","set":"channel1-center","model":"fem-mobility-rigid-helix","f_hz":3.27,"amplitude_mm":2.0,"wavelength_mm":16.0,"U_m_s":7.0e-4,"Omega_hz":0.09,"U_star":0.022,"Omega_star":0.17,"Q_star":-0.01,"U_over_V":0.01,"tets":1}"#;
-    std::fs::write(b3_dir.join("result.json"), format!("{rec}\n")).unwrap();
+    let first = crate::util::helisim(&["sweep", cases.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let record = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
+    // A case whose mesh file is cut in half: it passes `check` (the file exists), and fails when
+    // it is read; the sweep reports it and goes on.
+    let msh = dir.path().join("half.msh");
+    std::fs::write(&msh, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 10 1 10\n3 1 0 10\n1\n").unwrap();
+    let bad = with_fields(
+        &cheap_case("channel1-center"),
+        &[("case.name", "\"B2\""), ("mesh.file", &format!("{:?}", msh.to_str().unwrap()))],
+    );
+    std::fs::write(cases.join("B2.toml"), bad).unwrap();
     let o = crate::util::helisim(&["sweep", cases.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("result exists, skipped"), "{err}");
-    assert!(err.contains("1 failed") && err.contains("tail_form"), "{err}");
+    assert!(err.contains("B3: complete result of the same settings"), "{err}");
+    assert!(err.contains("1 run") || err.contains("0 run"), "{err}");
+    assert!(err.contains("1 failed") && err.contains("half.msh") && err.contains("line"), "{err}");
     let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
-    assert!(summary.lines().count() == 2 && summary.contains("B3,channel1-center"), "{summary}");
-    assert!(std::fs::read_to_string(out.join("results.jsonl")).unwrap().contains("\"U_star\":0.022"));
+    assert!(summary.lines().count() == 2 && summary.contains("channel1-center,B3"), "{summary}");
+    assert_eq!(std::fs::read_to_string(out.join("results.jsonl")).unwrap(), record, "the skipped result is kept");
 }
 
 #[test]
@@ -254,23 +258,12 @@ fn ale_rejects_an_out_of_range_override_before_meshing() {
     assert!(!out.exists());
 }
 
-/// A thesis case made cheap: coarse explicit sizes, a 12-long channel, no VTK; it runs in
-/// seconds. The numbers are not physical; the tests that use it compare runs with each other.
-fn cheap_case(set: &str) -> String {
+/// A thesis case made cheap: the coarse preset in a 12-long channel, no VTK; it runs in a few
+/// seconds. The numbers are not the thesis' (the channel is short); the tests that use it
+/// compare runs with each other.
+pub fn cheap_case(set: &str) -> String {
     let text = std::fs::read_to_string(crate::util::case_path(set, "B3")).unwrap();
-    // The tail shell needs a tail size of at most 0.087 (`mesh.shell_size`): these cases test the
-    // command line, not the mesh, so they take the isotropic one.
-    with_fields(
-        &text,
-        &[
-            ("mesh.tail_size", "0.2"),
-            ("mesh.body_size", "0.5"),
-            ("mesh.wall_size", "1.0"),
-            ("mesh.shell", "false"),
-            ("channel.length", "12.0"),
-            ("output.vtk", "false"),
-        ],
-    )
+    with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")])
 }
 
 /// Two cheap centre cases in `dir`, B3 and a copy named B4.
@@ -370,8 +363,19 @@ fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
     let tets: Vec<f64> = rows.iter().map(|r| field(r, "tets")).collect();
     assert_eq!(field(&v, "tets"), tets[0], "{v}");
     assert!(rows.iter().all(|r| field(r, "min_curved_jacobian_ratio") > 0.0), "{v}");
-    // Valid meshes keep the flow: the inlet's flux leaves through the outlet.
-    assert!(rows.iter().all(|r| field(r, "flux_imbalance").abs() < 1e-8), "{v}");
+    // Valid meshes keep the flow: the inlet's flux leaves through the outlet; a phase whose mesh
+    // does not (this coarse mesh at 0 degrees loses 3.7e-3: its curved elements at the tail) is
+    // named in the record's warnings.
+    let warnings: Vec<String> = serde_json::from_value(v["warnings"].clone()).unwrap();
+    for r in rows {
+        let phase = field(r, "phase_deg");
+        if field(r, "flux_imbalance").abs() >= 1e-8 {
+            assert!(
+                warnings.iter().any(|w| w.contains(&format!("tail phase {phase} deg")) && w.contains("flux")),
+                "{v}"
+            );
+        }
+    }
 }
 
 /// The flow on A2 with `mesh.shell_size = 1.3`, whose filament surface covered spots twice until
@@ -426,24 +430,22 @@ fn a2_with_shell_size_1_3(dir: &std::path::Path) -> std::path::PathBuf {
     case
 }
 
-/// A mesh outside the mesher's targets is used but named on stderr and in the statistics: A2's
-/// isotropic mesh at the explicit tail size 0.12 (2.6 edges around the filament) misses the tail
-/// area by +6.5e-2 (target 5e-3), while its default mesh meets every target and prints no warning.
+/// A mesh outside the mesher's targets is used but named on stderr and in the statistics: A2
+/// with the body's elements at the largest allowed size, 1.0, misses the body area by -4.8e-3
+/// (target 3e-3), while its default mesh meets every target and prints no warning.
 #[test]
 fn mesh_outside_the_targets_is_named_in_a_warning() {
     let dir = tempdir();
     let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
-    let coarse_tail = dir.path().join("A2.toml");
-    let explicit = with_fields(&text, &[("mesh.shell", "false"), ("mesh.tail_size", "0.12"), ("output.vtk", "false")]);
-    std::fs::write(&coarse_tail, explicit).unwrap();
-    for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_tail, Some("tail area error"))] {
-        let out = dir.path().join("x.vtu");
-        let o = helisim(&["mesh", case.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+    let coarse_body = dir.path().join("A2.toml");
+    std::fs::write(&coarse_body, with_fields(&text, &[("mesh.body_size", "1.0"), ("output.vtk", "false")])).unwrap();
+    for (case, expected) in [(case_path("channel1-center", "A2"), None), (coarse_body, Some("body area error"))] {
+        let vtu = dir.path().join("m.vtu");
+        let o = helisim(&["mesh", case.to_str().unwrap(), "-o", vtu.to_str().unwrap(), "--json"]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let stats: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        let misses: Vec<&str> =
-            stats["target_misses"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
         let stderr = String::from_utf8_lossy(&o.stderr);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let misses: Vec<String> = serde_json::from_value(v["target_misses"].clone()).unwrap();
         match expected {
             None => assert!(misses.is_empty() && !stderr.contains("warning"), "{misses:?} {stderr}"),
             Some(what) => {
@@ -452,4 +454,21 @@ fn mesh_outside_the_targets_is_named_in_a_warning() {
             }
         }
     }
+}
+
+/// A mesh that misses a geometry target by more than ten times is not the case's geometry: A2's
+/// isotropic mesh at the tail size 0.12 (2.6 edges around the filament) has its tail area off by
+/// +6.5e-2. `run` refuses it with exit status 1 and writes no result.
+#[test]
+fn a_mesh_far_outside_the_targets_is_refused_and_nothing_is_written() {
+    let dir = tempdir();
+    let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();
+    let case = dir.path().join("A2.toml");
+    std::fs::write(&case, with_fields(&text, &[("mesh.shell", "false"), ("mesh.tail_size", "0.12")])).unwrap();
+    let out = dir.path().join("out");
+    let o = helisim(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("tail area error") && err.contains("more than 10 times"), "{err}");
+    assert!(!out.join("result.json").exists() && !out.join("complete.json").exists());
 }

@@ -35,7 +35,7 @@ fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) -> Vec<String> {
         assert!(m.faces.iter().any(|f| f.marker == marker), "{label}: no face with marker {marker}");
     }
     assert!(q.min_jacobian_ratio > 0.0, "{label}: curved element inverted ({})", q.min_jacobian_ratio);
-    let orphans = meshing::closed_elements::vertices_without_interior_node(m);
+    let orphans = meshing::carving::closed_elements::vertices_without_interior_node(m);
     assert!(orphans.is_empty(), "{label}: pressure vertices with every node on the boundary: {orphans:?}");
     // The targets: volume 0.3 %, tail area 0.5 %, body area 0.3 %, dihedral angles
     // 8..165 degrees.
@@ -271,7 +271,7 @@ fn sheared_tail_root_leaves_no_pressure_without_unknowns() {
     c.solver.tail_model = helisim::case::TailModel::TravellingWave;
     let (m, r) = mesh(&c);
     assert!(r.closed_split > 0, "the A1 sheared mesh no longer has closed tetrahedra to split");
-    assert_eq!(meshing::closed_elements::vertices_without_interior_node(&m), Vec::<u32>::new());
+    assert_eq!(meshing::carving::closed_elements::vertices_without_interior_node(&m), Vec::<u32>::new());
     m.check_topology().unwrap();
     assert!(r.quality.min_jacobian_ratio > 0.0);
     // Not `check`: this mesh misses the tail-area target (-0.9 %, docs/meshing.md), which is
@@ -332,7 +332,7 @@ fn boundary_nodes_lie_on_their_surfaces() {
 fn swimmer_mesh_full_sweep() {
     use helisim::case::{TailForm, TailModel};
     let wanted = |var: &str, name: &str| std::env::var(var).map_or(true, |v| v.split(',').any(|w| w.trim() == name));
-    let cases = helisim::case::load_cases(&[crate::util::repo().join("cases")]).unwrap();
+    let cases = helisim::case::load_cases(&[crate::util::repo().join("cases")], helisim::case::Uses::ALL).unwrap();
     let (mut misses, mut reported) = (Vec::new(), Vec::new());
     for (_, mut c) in cases {
         if !wanted("HELISIM_SWEEP_SETS", c.case.set.as_str()) {

@@ -4,12 +4,14 @@ mod util;
 
 mod ale_swimmer;
 mod ale_verification;
+mod benchmark;
 mod case_files;
 mod cli;
 mod fem_mobility;
 mod fem_verification;
 mod free_swimming;
 mod mesh_io;
+mod reliability;
 mod rft_physics;
 mod rft_thesis;
 mod swimmer_mesh;

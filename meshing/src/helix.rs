@@ -150,6 +150,22 @@ impl Helix {
         self.wavelength
     }
     /// Apparent (axial) length `L`.
+    /// The curvature radius of the centre line at `s` (infinite where it is straight), by a
+    /// central difference of the tangent.
+    pub fn curvature_radius(&self, s: f64) -> f64 {
+        let l = self.length();
+        let e = 1e-5;
+        let (a, b) = ((s - e).max(0.0), (s + e).min(l));
+        let d1 = self.derivative(s);
+        let d2 = (self.derivative(b) - self.derivative(a)) / (b - a);
+        let k = d1.cross(&d2).norm() / d1.norm().powi(3);
+        if k > 0.0 {
+            1.0 / k
+        } else {
+            f64::INFINITY
+        }
+    }
+
     pub fn length(&self) -> f64 {
         self.length
     }

@@ -377,6 +377,47 @@ impl TetMesh {
         tets: Vec<[u32; 10]>,
         triangles: &[([u32; 3], Marker)],
     ) -> Result<Self, MeshError> {
+        // Negatively oriented elements (another mesher's convention) are turned over: vertices 1
+        // and 2 swap, and with them the edge nodes (0,1) <-> (0,2) and (1,3) <-> (2,3).
+        let mut tets = tets;
+        for t in &mut tets {
+            if t.iter().any(|&n| n as usize >= points.len()) {
+                return Err(MeshError::Parameter(format!(
+                    "an element refers to node {} of {}",
+                    t.iter().max().copied().unwrap_or(0),
+                    points.len()
+                )));
+            }
+            if vertex_volume(&points, t) < 0.0 {
+                *t = [0, 2, 1, 3, 6, 5, 4, 7, 9, 8].map(|k| t[k]);
+            }
+        }
+        // A conforming P2 mesh: each edge has one mid node, which is no element's vertex.
+        let mut vertex = vec![false; points.len()];
+        for t in &tets {
+            for &n in &t[..4] {
+                vertex[n as usize] = true;
+            }
+        }
+        let mut mid_of: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut edge_of: HashMap<u32, (u32, u32)> = HashMap::new();
+        for (i, t) in tets.iter().enumerate() {
+            for (k, &(a, b)) in TET_EDGES.iter().enumerate() {
+                let m = t[4 + k];
+                let key = (t[a].min(t[b]), t[a].max(t[b]));
+                if vertex[m as usize]
+                    || *mid_of.entry(key).or_insert(m) != m
+                    || *edge_of.entry(m).or_insert(key) != key
+                    || key.0 == key.1
+                {
+                    return Err(MeshError::Parameter(format!(
+                        "tetrahedron {i} is not a conforming quadratic element: edge ({}, {}) has mid node {m}, which is a \
+                         vertex or another element's mid node of that edge",
+                        key.0, key.1
+                    )));
+                }
+            }
+        }
         // Vertices first, in order of first appearance; then the other nodes.
         let mut new_id = vec![u32::MAX; points.len()];
         let mut order = Vec::with_capacity(points.len());

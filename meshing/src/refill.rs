@@ -16,7 +16,7 @@
 //!
 //! Predicates are exact ([`robust`], Shewchuk's adaptive arithmetic).
 //!
-//! [`refill_interior`] strips the interior by edge collapse ([`crate::coarsening`]), refines it
+//! [`refill_interior`] strips the interior by edge collapse ([`crate::quality::coarsening`]), refines it
 //! again with [`refine`] to the mesh's own local edge length as it was, and improves the shapes
 //! by rounds of [`smooth_shapes`] and [`Kernel::shape_flips`]. Every boundary triangle stays as
 //! it is. Measured (docs/meshing.md, "The economy fill"): on the four standard meshes it refills
@@ -27,7 +27,7 @@ use std::collections::HashMap;
 
 use robust::{insphere, orient3d, Coord3D};
 
-use crate::bisection::LinearMesh;
+use crate::background::bisection::LinearMesh;
 
 const NONE: u32 = u32::MAX;
 
@@ -596,7 +596,7 @@ pub const SHAPE_ROUNDS: usize = 4;
 
 /// Refill the interior of `mesh` (a conforming mesh whose boundary faces are the faces of one
 /// element): strip its interior vertices by edge collapse (any length, each new element scoring
-/// at least 1.5 of [`crate::flips::quality`], 12 / 157.5 degrees), insert circumcentres where the
+/// at least 1.5 of [`crate::quality::flips::quality`], 12 / 157.5 degrees), insert circumcentres where the
 /// circumradius exceeds 1.2 `h` (`h` the mean length of the edges at the nearest vertex of the
 /// mesh as it came, refused closer than 0.5 `h` to a cavity vertex, the centroid where the
 /// centre lies outside), then [`SHAPE_ROUNDS`] rounds of one [`smooth_shapes`] sweep and
@@ -607,8 +607,9 @@ pub fn refill_interior(mesh: &mut LinearMesh) -> Result<RefillStats, String> {
     let movable = interior_vertices(mesh);
     let base = mesh.points.clone();
     let base_h = mean_edge_lengths(mesh);
-    let rule = crate::coarsening::Collapse { shorter_than: 100.0, longest: 100.0, min_quality: 1.5, passes: 10 };
-    let collapsed = crate::coarsening::collapse_short_edges(mesh, &movable, &base_h, rule);
+    let rule =
+        crate::quality::coarsening::Collapse { shorter_than: 100.0, longest: 100.0, min_quality: 1.5, passes: 10 };
+    let collapsed = crate::quality::coarsening::collapse_short_edges(mesh, &movable, &base_h, rule);
     let stripped = mesh.tets.len();
     let nearest = NearestVertex::new(&base);
     let h = |p: [f64; 3]| base_h[nearest.find(p) as usize];
@@ -737,68 +738,6 @@ impl<'a> NearestVertex<'a> {
     }
 }
 
-/// Laplacian smoothing of the vertices `movable` admits (experiment): each goes to the mean of
-/// its neighbours if its star stays positively oriented and its worst [`crate::flips::quality`]
-/// does not fall below the smaller of its old value and `floor`. Returns the moves.
-pub fn smooth_laplacian(m: &mut LinearMesh, movable: &[bool], floor: f64, iterations: usize) -> usize {
-    use crate::flips::quality;
-    use crate::mesh::tet_volume;
-    let n = m.points.len();
-    let mut star: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let mut nbr: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (t, v) in m.tets.iter().enumerate() {
-        for &i in v {
-            star[i as usize].push(t as u32);
-            for &j in v {
-                if j != i {
-                    nbr[i as usize].push(j);
-                }
-            }
-        }
-    }
-    for l in &mut nbr {
-        l.sort_unstable();
-        l.dedup();
-    }
-    let sign: Vec<f64> = m.tets.iter().map(|t| tet_volume(t.map(|v| m.points[v as usize])).signum()).collect();
-    let q = |pts: &[[f64; 3]], t: usize| {
-        let mut x = m.tets[t].map(|v| pts[v as usize]);
-        if sign[t] < 0.0 {
-            x.swap(1, 2);
-        }
-        (tet_volume(x), quality(x))
-    };
-    let mut moves = 0;
-    for _ in 0..iterations {
-        for v in 0..n {
-            if !movable[v] || nbr[v].is_empty() {
-                continue;
-            }
-            let mut c = [0.0; 3];
-            for &j in &nbr[v] {
-                for (cd, pd) in c.iter_mut().zip(m.points[j as usize]) {
-                    *cd += pd;
-                }
-            }
-            let k = nbr[v].len() as f64;
-            let c = c.map(|x| x / k);
-            let old = m.points[v];
-            let before = star[v].iter().map(|&t| q(&m.points, t as usize).1).fold(f64::INFINITY, f64::min);
-            m.points[v] = c;
-            let ok = star[v].iter().all(|&t| {
-                let (vol, qq) = q(&m.points, t as usize);
-                vol > 0.0 && qq >= before.min(floor)
-            });
-            if ok {
-                moves += 1;
-            } else {
-                m.points[v] = old;
-            }
-        }
-    }
-    moves
-}
-
 /// Mean-ratio shape `12 (3 V)^(2/3) / sum l^2` (1 for a regular tetrahedron, 0 when flat;
 /// negative volumes give 0).
 pub fn mean_ratio(x: [[f64; 3]; 4]) -> f64 {
@@ -891,7 +830,7 @@ pub fn smooth_shapes(m: &mut LinearMesh, movable: &[bool], iterations: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bisection::graded_grid_stretched;
+    use crate::background::bisection::graded_grid_stretched;
     use crate::mesh::tet_volume;
 
     fn volume(m: &LinearMesh) -> f64 {

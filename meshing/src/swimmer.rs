@@ -24,13 +24,13 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::bisection::graded_grid_stretched;
+use crate::background::bisection::graded_grid_stretched;
 use crate::carving::{carve, CarveStats, FeaturePlane, PlaneSide};
-use crate::flips::{bounds_score, improve_topology, FlipStats};
 use crate::geometry::{SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, MeshQuality, TetMesh};
+use crate::quality::flips::{bounds_score, improve_topology, FlipStats};
+use crate::quality::smoothing::{improve, AngleMeasure, SmoothStats};
 use crate::shell::{Shell, ShellStats};
-use crate::smoothing::{improve, AngleMeasure, SmoothStats};
 
 /// Element sizes (longest edge) and grading of the swimmer mesh.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,13 +245,13 @@ pub struct MeshReport {
     /// inverted.
     pub straightened_edges: usize,
     /// Tetrahedra with every edge on the boundary, split at their centroid
-    /// ([`crate::closed_elements`]).
+    /// ([`crate::carving::closed_elements`]).
     pub closed_split: usize,
     /// Carving counts.
     pub carve: CarveStats,
     /// Vertex relocations of the quality pass.
     pub smoothing: SmoothStats,
-    /// Flips and edge removals of the topological pass ([`crate::flips`]).
+    /// Flips and edge removals of the topological pass ([`crate::quality::flips`]).
     pub flips: FlipStats,
     /// The economy fill of the carved part, if the mesh would have passed
     /// [`MeshSizes::refill_above`].
@@ -278,27 +278,29 @@ impl MeshReport {
     }
 
     /// Issue 3's targets this mesh misses, one line each: dihedral angles within
-    /// [`crate::flips::MIN_DIHEDRAL`]..[`crate::flips::MAX_DIHEDRAL`] degrees, and the errors of
+    /// [`crate::quality::flips::MIN_DIHEDRAL`]..[`crate::quality::flips::MAX_DIHEDRAL`] degrees, and the errors of
     /// [`GEOMETRY_TARGETS`]. The presets meet them on every thesis robot (docs/meshing.md);
     /// explicit sizes need not (A2 with `mesh.shell_size = 1.3`: tail area +6.9e-3).
     pub fn target_misses(&self) -> Vec<String> {
-        let q = &self.quality;
-        let (lo, hi) = (crate::flips::MIN_DIHEDRAL, crate::flips::MAX_DIHEDRAL);
-        let mut misses = Vec::new();
-        // The retry's measure (`swimmer_mesh`): below 1 exactly when an angle is outside.
-        if bounds_score(q.min_dihedral, q.max_dihedral) < 1.0 {
-            misses.push(format!(
-                "dihedral angles {:.2}..{:.2} degrees, target {lo}..{hi}",
-                q.min_dihedral, q.max_dihedral
-            ));
-        }
-        for ((name, bound), e) in GEOMETRY_TARGETS.iter().zip(self.errors()) {
-            if e.abs() >= *bound {
-                misses.push(format!("{name} error {e:+.2e}, target within {bound:.0e}"));
-            }
-        }
-        misses
+        target_misses(&self.quality, self.errors())
     }
+}
+
+/// The targets a mesh of quality `q` and geometry errors `errors` (volume, tail area, body area;
+/// relative) misses, one line each ([`MeshReport::target_misses`]).
+pub fn target_misses(q: &MeshQuality, errors: [f64; 3]) -> Vec<String> {
+    let (lo, hi) = (crate::quality::flips::MIN_DIHEDRAL, crate::quality::flips::MAX_DIHEDRAL);
+    let mut misses = Vec::new();
+    // The retry's measure (`swimmer_mesh`): below 1 exactly when an angle is outside.
+    if bounds_score(q.min_dihedral, q.max_dihedral) < 1.0 {
+        misses.push(format!("dihedral angles {:.2}..{:.2} degrees, target {lo}..{hi}", q.min_dihedral, q.max_dihedral));
+    }
+    for ((name, bound), e) in GEOMETRY_TARGETS.iter().zip(errors) {
+        if e.abs() >= *bound || e.is_nan() {
+            misses.push(format!("{name} error {e:+.2e}, target within {bound:.0e}"));
+        }
+    }
+    misses
 }
 
 const TOL: f64 = 1e-8;
@@ -560,7 +562,7 @@ fn rejoin_and_settle(
             break;
         }
         if let Some(t0) = debug {
-            eprintln!("round {round}: {f:?} {:.2} s", t0.elapsed().as_secs_f64());
+            log::debug!("round {round}: {f:?} {:.2} s", t0.elapsed().as_secs_f64());
         }
         let again = improve(mesh, 10.0, 2, AngleMeasure::TargetBounds);
         smoothing.moves += again.moves;
@@ -585,7 +587,7 @@ fn polish_shell(mesh: &mut TetMesh, parts: &mut CarvedParts) {
 }
 
 /// Slide the filament's vertices of the elements the shell's polish left below the targets
-/// along the helical tube and its tip cap ([`crate::smoothing::slide_on_surface`]; away from the
+/// along the helical tube and its tip cap ([`crate::quality::smoothing::slide_on_surface`]; away from the
 /// root's crease, two filament radii), then let the interior follow. Returns the number of
 /// filament moves.
 fn slide_on_filament(mesh: &mut TetMesh, d: &SwimmerDomain, parts: &mut CarvedParts) -> usize {
@@ -594,8 +596,9 @@ fn slide_on_filament(mesh: &mut TetMesh, d: &SwimmerDomain, parts: &mut CarvedPa
     // hemispherical cap, which meets the tube without a crease, so the tip's vertices slide too.
     let movable = |p: [f64; 3]| d.closest_on_centre_line(p).0 > 2.0 * r;
     let project = |p: [f64; 3]| d.project_on_helical_tube(p);
-    let surface = crate::smoothing::SlidingSurface { marker: markers::TAIL, movable: &movable, project: &project };
-    let slid = crate::smoothing::slide_on_surface(mesh, &surface, 10.0, 4, AngleMeasure::TargetBounds);
+    let surface =
+        crate::quality::smoothing::SlidingSurface { marker: markers::TAIL, movable: &movable, project: &project };
+    let slid = crate::quality::smoothing::slide_on_surface(mesh, &surface, 10.0, 4, AngleMeasure::TargetBounds);
     let s = improve(mesh, 10.0, 2, AngleMeasure::TargetBounds);
     parts.smoothing.moves += s.moves;
     parts.smoothing.bad_after = s.bad_after;
@@ -844,9 +847,9 @@ fn carved_mesh(
             .min(sizes.far)
     };
     let background = graded_grid_stretched([&xs.planes, &ys, &zs], size, |x| xs.stretch(x), 40);
-    let debug = std::env::var("HELISIM_MESH_DEBUG").is_ok();
+    let debug = log::log_enabled!(log::Level::Debug);
     if debug {
-        eprintln!("background {} tets {:.2} s", background.tets.len(), t0.elapsed().as_secs_f64());
+        log::debug!("background {} tets {:.2} s", background.tets.len(), t0.elapsed().as_secs_f64());
     }
     // Flat faces that meet another surface at a crease stay flat (a sharp rear rim too); with a
     // rim fillet the rear face joins the body tangentially and its vertices may snap freely.
@@ -871,7 +874,7 @@ fn carved_mesh(
     });
     let (mut carved, carve_stats) = carve(&background, phi, &planes, side, 0.3);
     if debug {
-        eprintln!("carved: {carve_stats:?}");
+        log::debug!("carved: {carve_stats:?}");
     }
     // The economy fill, where the whole mesh would pass the budget: the carved part's tetrahedra
     // and the shell's, `shell_tets_per_face` over each triangle of the tail surface (here the
@@ -880,7 +883,7 @@ fn carved_mesh(
         Some(most) if carved.tets.len() + shell_tets_per_face * faces_on_tail(&carved, d) > most => {
             let stats = crate::refill::refill_interior(&mut carved).map_err(MeshError::Parameter)?;
             if debug {
-                eprintln!("refilled: {stats:?} {:.2} s", t0.elapsed().as_secs_f64());
+                log::debug!("refilled: {stats:?} {:.2} s", t0.elapsed().as_secs_f64());
             }
             Some(stats)
         }
@@ -888,16 +891,16 @@ fn carved_mesh(
     };
     // A tetrahedron with all its nodes on the boundary can leave a pressure with no unknown
     // velocity to act on (see `closed_elements`): give each one an interior vertex.
-    let closed_split = crate::closed_elements::split_closed_tets(&mut carved);
+    let closed_split = crate::carving::closed_elements::split_closed_tets(&mut carved);
     let surf = Surfaces { d, x_in, x_out };
-    if std::env::var("HELISIM_MESH_DEBUG").is_ok() {
+    if log::log_enabled!(log::Level::Debug) {
         for t in carved
             .tets
             .iter()
             .filter(|t| crate::mesh::tet_volume(t.map(|i| carved.points[i as usize])).abs() < 1e-300)
             .take(3)
         {
-            eprintln!(
+            log::debug!(
                 "zero-volume {t:?}: {:?}",
                 t.map(|i| (carved.points[i as usize], phi(carved.points[i as usize])))
             );
@@ -956,15 +959,15 @@ fn carved_mesh(
             .count()
     };
     if debug {
-        eprintln!("P2 {:.2} s, {} flat", t0.elapsed().as_secs_f64(), flat(&mesh));
+        log::debug!("P2 {:.2} s, {} flat", t0.elapsed().as_secs_f64(), flat(&mesh));
     }
-    crate::smoothing::spread_curvature(&mut mesh, 2, 10);
+    crate::quality::smoothing::spread_curvature(&mut mesh, 2, 10);
     if debug {
-        eprintln!("spread: {} flat", flat(&mesh));
+        log::debug!("spread: {} flat", flat(&mesh));
     }
     let mut smoothing = improve(&mut mesh, SMOOTHING_TARGET, 4, AngleMeasure::Symmetric);
     if debug {
-        eprintln!("improved: {} flat {:.2} s", flat(&mesh), t0.elapsed().as_secs_f64());
+        log::debug!("improved: {} flat {:.2} s", flat(&mesh), t0.elapsed().as_secs_f64());
     }
     // Last resort where a face is too curved for its element: straighten that element's
     // boundary mid-nodes (counted in the report; the face is then a chord, not the surface).
@@ -972,7 +975,7 @@ fn carved_mesh(
     let area_before = debug.then(|| mesh.area(markers::TAIL));
     let mut straightened = straighten_inverted(&mut mesh);
     if let Some(a) = area_before {
-        eprintln!("pulled {straightened} mid-nodes: tail area {a:.6} -> {:.6}", mesh.area(markers::TAIL));
+        log::debug!("pulled {straightened} mid-nodes: tail area {a:.6} -> {:.6}", mesh.area(markers::TAIL));
     }
     // What smoothing leaves are interior elements whose vertices are badly joined, not badly
     // placed: re-join them, then let the vertices settle into the new connectivity, now measuring
@@ -982,11 +985,11 @@ fn carved_mesh(
     // with the bound measure throughout, before the smoothing ran in parallel; docs/meshing.md).
     let flips = rejoin_and_settle(&mut mesh, 6, &mut smoothing, debug.then_some(t0));
     if debug {
-        eprintln!("flipped: {flips:?} {:.2} s", t0.elapsed().as_secs_f64());
+        log::debug!("flipped: {flips:?} {:.2} s", t0.elapsed().as_secs_f64());
     }
     straightened += straighten_inverted(&mut mesh);
     if debug {
-        eprintln!("smoothed {:.2} s", t0.elapsed().as_secs_f64());
+        log::debug!("smoothed {:.2} s", t0.elapsed().as_secs_f64());
         let mut boundary = vec![false; mesh.n_vertices];
         for f in &mesh.faces {
             for &v in &mesh.face_global_nodes(f)[..3] {
@@ -994,17 +997,17 @@ fn carved_mesh(
             }
         }
         let mut worst: Vec<(f64, usize)> = (0..mesh.tets.len())
-            .map(|t| (crate::smoothing::score(&mesh, t, AngleMeasure::Symmetric), t))
+            .map(|t| (crate::quality::smoothing::score(&mesh, t, AngleMeasure::Symmetric), t))
             .filter(|x| x.0 < 5.0)
             .collect();
         worst.sort_by(|a, b| a.0.total_cmp(&b.0));
-        eprintln!("{} elements below 5", worst.len());
+        log::debug!("{} elements below 5", worst.len());
         for &(q, t) in worst.iter().take(12) {
             let x = mesh.tet_points(t);
             let on: Vec<Vec<Surface>> = x[..4].iter().map(|&p| surf.on(p)).collect();
             let b: Vec<bool> = mesh.tets[t][..4].iter().map(|&v| boundary[v as usize]).collect();
             let a = crate::mesh::dihedral_angles([x[0], x[1], x[2], x[3]]);
-            eprintln!(
+            log::debug!(
                 "score {q:.2} at {:?} on {on:?} boundary {b:?} dihedral {:?}",
                 x[0].map(|c| (c * 1000.0).round() / 1000.0),
                 a.map(|v| v.round())
@@ -1024,7 +1027,7 @@ fn carved_mesh(
 }
 
 /// The boundary triangles of `m` whose vertices all lie on `d`'s tail surface.
-fn faces_on_tail(m: &crate::bisection::LinearMesh, d: &SwimmerDomain) -> usize {
+fn faces_on_tail(m: &crate::background::bisection::LinearMesh, d: &SwimmerDomain) -> usize {
     let on_tail: Vec<bool> = m.points.iter().map(|&p| d.tail_distance(p).abs() < 1e-6).collect();
     m.boundary_faces().iter().filter(|f| f.iter().all(|&v| on_tail[v as usize])).count()
 }
@@ -1038,7 +1041,7 @@ const INVERTED_RATIO: f64 = 0.05;
 /// only to 0.1, the elements were the mesh's worst, and the smoothing and flips after the first
 /// pull traded angles for them (C3 and B6 at the standard preset: 166 degrees; docs/meshing.md,
 /// "Pulled by bisection").
-const PULLED_RATIO: f64 = SMOOTHING_TARGET / crate::smoothing::JACOBIAN_WEIGHT;
+const PULLED_RATIO: f64 = SMOOTHING_TARGET / crate::quality::smoothing::JACOBIAN_WEIGHT;
 /// Bisections of the pull factor: the last step is `1/256` of the way to the chord.
 const PULL_BISECTIONS: usize = 8;
 

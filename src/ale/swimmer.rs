@@ -192,7 +192,7 @@ impl Sample {
 }
 
 /// Minimum, maximum and time average of a quantity over one revolution.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Range {
     /// Minimum.
     pub min: f64,
@@ -215,7 +215,7 @@ impl Range {
 }
 
 /// The thesis tables' figures: `U*`, `Omega*`, `Q*` over the last full revolution.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RevolutionSummary {
     /// Forward speed.
     #[serde(rename = "U_star")]

@@ -91,6 +91,9 @@ pub enum AleError {
     /// Writing results failed.
     #[error("{0}")]
     Output(String),
+    /// A checkpoint cannot be restarted from (another case, altered, unreadable).
+    #[error("{0}")]
+    Restart(String),
     /// GMRES did not reach the tolerance even with a fresh factorisation.
     #[error("GMRES stalled at relative residual {0:.3e} at t = {1:.4} with a fresh factorisation")]
     Stalled(f64, f64),
@@ -591,6 +594,11 @@ impl<'a> AleFlow<'a> {
     }
 
     /// The DOF layout.
+    /// The viscosity `mu*` of the solve (in units of `rho f D^2`).
+    pub fn viscosity(&self) -> f64 {
+        self.settings.mu
+    }
+
     pub fn dofs(&self) -> TaylorHood {
         self.th
     }

@@ -67,6 +67,7 @@ pub const RULES: &[Rule] = &[
         uses: Uses::CFD,
         check: swimmer_in_channel,
     },
+    Rule { text: "`mesh.file`, if set, names a file that can be read", uses: Uses::CFD, check: mesh_file_readable },
     Rule {
         text: "the mesh resolves the filament: tail element size (`mesh.tail_size` or the preset's) at most 4 \
                filament radii",
@@ -84,6 +85,12 @@ pub const RULES: &[Rule] = &[
                `mesh.shell`, `mesh.shell_ratio` only with `mesh.tail_form = \"helix\"`",
         uses: Uses::CFD,
         check: mesh_sizes_consistent,
+    },
+    Rule {
+        text: "the rigid-helix tail model (`solver.tail_model`) turns the helical tube: `mesh.tail_form = \"helix\"` \
+               (the straight cylinder is the travelling wave's)",
+        uses: Uses::RUN,
+        check: tail_form_fits_the_model,
     },
     Rule {
         text: "Lauga's coefficients need a wall distance above half the filament radius on the whole turn: \
@@ -217,6 +224,34 @@ fn swimmer_in_channel(c: &Case, _: Uses) -> Result<(), CaseError> {
             fmt_num(c.channel.length),
             format!("> body length + tail length = {} (the swimmer must fit in the channel)", fmt_num(length)),
         ));
+    }
+    Ok(())
+}
+
+fn tail_form_fits_the_model(c: &Case, _: Uses) -> Result<(), CaseError> {
+    if c.solver.tail_model == super::TailModel::RigidHelix
+        && c.mesh.tail_form != TailForm::Helix
+        && c.mesh.file.is_none()
+    {
+        return Err(CaseError::range(
+            "mesh.tail_form",
+            "\"straight\"",
+            "\"helix\" with solver.tail_model = \"rigid-helix\" (a straight cylinder turned rigidly is not a helical tail; \
+             the travelling-wave model takes either)",
+        ));
+    }
+    Ok(())
+}
+
+fn mesh_file_readable(c: &Case, _: Uses) -> Result<(), CaseError> {
+    if let Some(f) = &c.mesh.file {
+        if let Err(e) = std::fs::File::open(f) {
+            return Err(CaseError::range(
+                "mesh.file",
+                format!("\"{f}\""),
+                format!("a readable gmsh MSH 4.1 file ({e})"),
+            ));
+        }
     }
     Ok(())
 }

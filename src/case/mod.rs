@@ -793,6 +793,33 @@ impl Case {
         )]
     }
 
+    /// The case with the field `key` (a dotted schema key) set to `value`, written as in a case
+    /// file (`0.25`, `"coarse"`); type-checked by the schema, not range-checked (call
+    /// [`Case::validate_for`]). `origin` labels the errors (`--vary`, `command line`).
+    pub fn with_field(&self, key: &str, value: &str, origin: &str) -> Result<Case, CaseError> {
+        let doc = format!("{} = {value}\n", key.rsplit('.').next().unwrap_or(key));
+        let (section, _) = key.rsplit_once('.').unwrap_or(("", key));
+        let text = if section.is_empty() { doc } else { format!("[{section}]\n{doc}") };
+        let parse_err = |field: &str, reason: String| CaseError::Parse {
+            path: origin.to_string(),
+            location: String::new(),
+            field: field.to_string(),
+            reason,
+        };
+        if schema::field(key).is_none() {
+            return Err(parse_err(key, "not a case-file field (`helisim fields` lists them)".into()));
+        }
+        let one: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+            parse_err(key, format!("`{value}` is not a TOML value: {}", e.message().trim()))
+        })?;
+        let checked = schema::check_document(&one).map_err(|e| parse_err(&e.field, e.reason))?;
+        let v = schema::lookup(&checked, key).cloned().ok_or_else(|| parse_err(key, "no value".into()))?;
+        let mut table = self.to_table();
+        schema::set(&mut table, key, v);
+        serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| parse_err(&e.path().to_string(), e.into_inner().to_string()))
+    }
+
     /// The Reynolds number `rho f D^2 / mu` of the tail's rotation.
     pub fn reynolds_number(&self) -> f64 {
         self.fluid.density * self.fluid.frequency * self.fluid.length_unit.powi(2) / self.fluid.viscosity
@@ -845,9 +872,9 @@ pub fn collect_case_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, CaseError>
     Ok(out)
 }
 
-/// Load every case of `inputs`; the first error stops the load (so nothing is computed or
-/// written for a batch with a bad file).
-pub fn load_cases(inputs: &[PathBuf]) -> Result<Vec<(PathBuf, Case)>, CaseError> {
+/// Load every case of `inputs`, validated for the commands `uses`; the first error stops the
+/// load (so nothing is computed or written for a batch with a bad file).
+pub fn load_cases(inputs: &[PathBuf], uses: Uses) -> Result<Vec<(PathBuf, Case)>, CaseError> {
     let files = collect_case_files(inputs)?;
     if files.is_empty() {
         return Err(CaseError::Io {
@@ -855,5 +882,5 @@ pub fn load_cases(inputs: &[PathBuf]) -> Result<Vec<(PathBuf, Case)>, CaseError>
             reason: "no .toml case files found".into(),
         });
     }
-    files.into_iter().map(|p| Case::load(&p).map(|c| (p, c))).collect()
+    files.into_iter().map(|p| Case::load_for(&p, uses).map(|c| (p, c))).collect()
 }

@@ -604,6 +604,30 @@ pub fn reference_markdown() -> String {
     s
 }
 
+/// Every field, one line each, for the terminal (`helisim fields`).
+pub fn fields_table() -> String {
+    let mut s = String::new();
+    for fd in FIELDS {
+        let allowed = match fd.kind {
+            Kind::Choice(c) => quoted_list(c),
+            Kind::Bool => "true, false".into(),
+            Kind::Text => "a string".into(),
+            _ => fd.range.describe(),
+        };
+        let unit = if fd.unit.is_empty() { String::new() } else { format!(" [{}]", fd.unit) };
+        let _ = writeln!(
+            s,
+            "{:<34} {}{unit}; default {}; allowed {allowed}; used by {}",
+            fd.key,
+            fd.doc,
+            fd.default.describe(),
+            fd.uses.names()
+        );
+    }
+    s.push_str("Rules across fields: `helisim fields --markdown` (docs/reference/case-files.md).");
+    s
+}
+
 fn capitalise(s: &str) -> String {
     let mut c = s.chars();
     c.next().map_or(String::new(), |first| first.to_uppercase().collect::<String>() + c.as_str())

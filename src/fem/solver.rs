@@ -29,6 +29,9 @@ pub enum SolverError {
     /// Iterative refinement did not reach the tolerance.
     #[error("linear solve did not converge: relative residual {0:.3e} after refinement")]
     NotConverged(f64),
+    /// The swimmer's force and torque balance has no unique solution.
+    #[error("the swimmer's force-torque balance is singular (no unique swimming state)")]
+    Singular,
 }
 
 /// Refinement steps before GMRES takes over, with a double-precision factor.
@@ -43,7 +46,7 @@ const REFINEMENT_STEPS_SINGLE: usize = 10;
 /// pressure before the velocities it couples to (the pressure-pressure block is zero), and the
 /// replacement perturbs the factorised matrix by `delta` there; iterative refinement against the
 /// unperturbed matrix removes that error at the rate `|A^{-1} E|`. Measured on B3 (coarse, 269 294
-/// free DOFs; `HELISIM_SOLVE_DEBUG=1 helisim run cases/channel1-center/B3.toml --preset coarse`):
+/// free DOFs; `helisim -v run cases/channel1-center/B3.toml --preset coarse`):
 /// `delta = 1e-8` needs 4-6 refinement steps and GMRES per right-hand side (solve 4.9 s),
 /// `1e-10` 1-2 steps (2.1 s), `1e-12` (with `epsilon = 1e-14`) and `1e-13` one step, residual
 /// 3e-15 (1.4 s); `1e-6` 23-29 steps (33.5 s). The pivots' growth `1 / delta` stays far from
@@ -79,18 +82,18 @@ enum FactorValues {
     Single(Vec<f32>),
 }
 
-/// `HELISIM_SOLVE_DEBUG` set: print the factorisation's phases and size and each solve's
-/// refinement steps to stderr (docs/performance.md).
+/// Whether to log the factorisation's phases and size and each solve's refinement steps
+/// (`log` at the debug level, `helisim -v`; docs/performance.md).
 pub(crate) fn solve_debug() -> bool {
-    std::env::var_os("HELISIM_SOLVE_DEBUG").is_some()
+    log::log_enabled!(log::Level::Debug)
 }
 
-/// `HELISIM_SOLVE_DEBUG=refactor`: also time a second numeric factorisation into the same
-/// memory. The first one includes the page faults of the factor's first touch, which on a
-/// virtual machine whose host has reclaimed its free memory cost more than the arithmetic
-/// (docs/performance.md, "First touch of memory").
+/// Whether to also time a second numeric factorisation into the same memory (`log` at the trace
+/// level, `helisim -vv`). The first one includes the page faults of the factor's first touch,
+/// which on a virtual machine whose host has reclaimed its free memory cost more than the
+/// arithmetic (docs/performance.md, "First touch of memory").
 fn solve_debug_refactor() -> bool {
-    std::env::var_os("HELISIM_SOLVE_DEBUG").is_some_and(|v| v == "refactor")
+    log::log_enabled!(log::Level::Trace)
 }
 
 /// Statistics of one solve.
@@ -269,18 +272,18 @@ impl Ldlt {
             FactorPrecision::Single => FactorValues::Single(vec![0.0; symbolic.len_val()]),
         };
         if solve_debug() {
-            eprintln!("symbolic: n {n} nnz(A lower) {} nnz(L) {}", lower.row_idx.len(), symbolic.len_val());
+            log::debug!("symbolic: n {n} nnz(A lower) {} nnz(L) {}", lower.row_idx.len(), symbolic.len_val());
         }
         let mut s = Self { lower, symbolic, l_values, signs };
         let t = std::time::Instant::now();
         s.numeric()?;
         if solve_debug() {
-            eprintln!("numeric {:.2} s", t.elapsed().as_secs_f64());
+            log::debug!("numeric {:.2} s", t.elapsed().as_secs_f64());
         }
         if solve_debug_refactor() {
             let t = std::time::Instant::now();
             s.numeric()?;
-            eprintln!("numeric again, into touched memory: {:.2} s", t.elapsed().as_secs_f64());
+            log::trace!("numeric again, into touched memory: {:.2} s", t.elapsed().as_secs_f64());
         }
         Ok(s)
     }
@@ -453,7 +456,7 @@ impl Ldlt {
             }
         }
         if solve_debug() {
-            eprintln!("solve_many: {stats:?}");
+            log::debug!("solve_many: {stats:?}");
         }
         Ok(xs.into_iter().zip(stats).collect())
     }

@@ -91,6 +91,14 @@ pub(crate) struct FacePoint {
 }
 
 pub(crate) fn face_points(mesh: &TetMesh, f: &BoundaryFace, rule: &meshing::quadrature::Rule<2>) -> Vec<FacePoint> {
+    face_points_at(mesh, f, &rule.points, &rule.weights)
+}
+
+/// The six nodes of a P2 triangle in face coordinates, in [`TetMesh::face_global_nodes`]'s order.
+const FACE_NODES: [[f64; 2]; 6] = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5]];
+
+/// [`face_points`] at the face coordinates `points` with weights `weights`.
+fn face_points_at(mesh: &TetMesh, f: &BoundaryFace, points: &[[f64; 2]], weights: &[f64]) -> Vec<FacePoint> {
     let x = mesh.tet_points(f.tet as usize);
     let [a, b, c] = TET_FACES[f.local as usize];
     let (ra, rb, rc) = (p2::REF_VERTICES[a], p2::REF_VERTICES[b], p2::REF_VERTICES[c]);
@@ -103,9 +111,9 @@ pub(crate) fn face_points(mesh: &TetMesh, f: &BoundaryFace, rule: &meshing::quad
     if dot(nref, centroid) < 0.0 {
         nref = [-nref[0], -nref[1], -nref[2]];
     }
-    rule.points
+    points
         .iter()
-        .zip(&rule.weights)
+        .zip(weights)
         .map(|(&[s, t], &w)| {
             let xi: V3 = std::array::from_fn(|i| ra[i] + s * e1[i] + t * e2[i]);
             let (j, det) = jacobian(&x, xi);
@@ -165,7 +173,7 @@ impl<'m> Stokes<'m> {
             || {
                 let mut full = stokes_pattern(mesh, &th);
                 if super::solver::solve_debug() {
-                    eprintln!("pattern {:.2} s", t0.elapsed().as_secs_f64());
+                    log::debug!("pattern {:.2} s", t0.elapsed().as_secs_f64());
                 }
                 assemble_stokes(mesh, &th, mu, &rules, &mut full);
                 (full, t0.elapsed().as_secs_f64())
@@ -181,7 +189,7 @@ impl<'m> Stokes<'m> {
             },
         );
         if super::solver::solve_debug() {
-            eprintln!("assembly {t_assembly:.2} s, ordering {t_ordering:.2} s (side by side)");
+            log::debug!("assembly {t_assembly:.2} s, ordering {t_ordering:.2} s (side by side)");
         }
         // The assembled matrix is not kept: the factor keeps the free-free block, and the lifting
         // and the reactions need only the Dirichlet columns besides (B3: 3.2 -> 2.6 GB peak).
@@ -405,6 +413,18 @@ impl<'m> Stokes<'m> {
         (force, torque)
     }
 
+    /// The traction `sigma n` of the fluid on the boundary of the markers `ms` at its nodes
+    /// (`n` out of the solid, `sigma = -p I + mu (grad u + grad u^T)`), each node's value the mean
+    /// over the faces that share it of the value in each face's element; sorted by node.
+    pub fn nodal_traction(&self, sol: &StokesSolution, ms: &[Marker]) -> Vec<(u32, V3)> {
+        self.nodal_traction_of(&sol.values, ms)
+    }
+
+    /// [`Self::nodal_traction`] of a DOF vector.
+    pub fn nodal_traction_of(&self, values: &[f64], ms: &[Marker]) -> Vec<(u32, V3)> {
+        nodal_traction(self.mesh, &self.th, self.mu, values, ms)
+    }
+
     /// Flux `int u . n` over the faces of marker `m` (`n` out of the fluid).
     pub fn flux(&self, sol: &StokesSolution, m: Marker) -> f64 {
         boundary_flux(self.mesh, &sol.values, m)
@@ -492,6 +512,43 @@ impl<'m> Stokes<'m> {
     pub fn free_index(&self, dof: usize) -> Option<usize> {
         Some(self.free_index[dof]).filter(|&k| k != usize::MAX)
     }
+}
+
+/// The traction `sigma n` (`n` out of the solid, `sigma = -p I + mu (grad u + grad u^T)`) of the
+/// Taylor–Hood DOF vector `values` on the boundary faces of the markers `ms`, at their nodes: each
+/// node's value is the mean over the faces sharing it of the value in each face's element.
+/// Sorted by node.
+pub fn nodal_traction(mesh: &TetMesh, th: &TaylorHood, mu: f64, values: &[f64], ms: &[Marker]) -> Vec<(u32, V3)> {
+    let mut sum: std::collections::BTreeMap<u32, (V3, usize)> = std::collections::BTreeMap::new();
+    for face in mesh.faces.iter().filter(|f| ms.contains(&f.marker)) {
+        let t = face.tet as usize;
+        let x = mesh.tet_points(t);
+        let tet = &mesh.tets[t];
+        let nodes = mesh.face_global_nodes(face);
+        for (q, &node) in face_points_at(mesh, face, &FACE_NODES, &[1.0; 6]).iter().zip(&nodes) {
+            let (g, _) = physical_gradients(&x, q.xi);
+            let psi = shape_p1(q.xi);
+            let mut grad = [[0.0; 3]; 3];
+            for a in 0..10 {
+                for (i, row) in grad.iter_mut().enumerate() {
+                    let ui = values[th.u(tet[a], i)];
+                    for (j, gij) in row.iter_mut().enumerate() {
+                        *gij += ui * g[a][j];
+                    }
+                }
+            }
+            let p: f64 = (0..4).map(|k| psi[k] * values[th.p(tet[k])]).sum();
+            let tr: V3 = std::array::from_fn(|i| {
+                -((0..3).map(|j| mu * (grad[i][j] + grad[j][i]) * q.n[j]).sum::<f64>() - p * q.n[i])
+            });
+            let e = sum.entry(node).or_insert(([0.0; 3], 0));
+            for (acc, t) in e.0.iter_mut().zip(tr) {
+                *acc += t;
+            }
+            e.1 += 1;
+        }
+    }
+    sum.into_iter().map(|(n, (v, k))| (n, v.map(|x| x / k as f64))).collect()
 }
 
 /// Flux `int u . n` of the velocity in `values` (the [`TaylorHood`] layout) over the faces of

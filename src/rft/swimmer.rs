@@ -197,35 +197,33 @@ pub fn solve(case: &Case, options: RftOptions) -> Result<RftSolution, RftError> 
 
 impl RftSolution {
     /// The result record of this solution for `case`.
-    pub fn to_record(&self, case: &Case) -> crate::record::ResultRecord {
+    pub fn to_record(&self, case: &Case) -> crate::record::RftRecord {
         let f = case.fluid.frequency;
         let d = case.fluid.length_unit;
         let u = self.forward_speed();
         let w = self.body_rate();
-        let mut extra = serde_json::Map::new();
-        let v = |x: f64| serde_json::Value::from(x);
-        extra.insert("lateral_velocity_m_s".into(), serde_json::json!([self.velocity.y, self.velocity.z]));
-        extra.insert(
-            "lateral_angular_velocity_rad_s".into(),
-            serde_json::json!([self.angular_velocity.y, self.angular_velocity.z]),
-        );
-        extra.insert("tail_rate_rad_s".into(), v(self.tail_rate));
-        crate::record::ResultRecord {
-            case: case.case.name.clone(),
-            set: case.case.set.as_str().to_string(),
-            model: self.options.label(),
-            f_hz: f,
-            amplitude_mm: case.tail.amplitude * d * 1e3,
-            wavelength_mm: case.tail.wavelength * d * 1e3,
-            u_m_s: u,
-            omega_hz: w / (2.0 * PI),
-            u_star: u / (f * d),
-            omega_star: w / f,
-            q_star: None,
-            cn: Some(self.coefficients.cn),
-            ct: Some(self.coefficients.ct),
-            u_over_v: u / crate::record::wave_speed(f, case.tail.amplitude * d, case.tail.wavelength * d),
-            extra,
+        crate::record::RftRecord {
+            schema_version: crate::record::SCHEMA_VERSION,
+            summary: crate::record::Summary {
+                case: case.case.name.clone(),
+                set: case.case.set.as_str().to_string(),
+                model: self.options.label(),
+                preset: None,
+                f_hz: f,
+                amplitude_mm: case.tail.amplitude * d * 1e3,
+                wavelength_mm: case.tail.wavelength * d * 1e3,
+                u_m_s: u,
+                omega_hz: w / (2.0 * PI),
+                u_star: u / (f * d),
+                omega_star: w / f,
+                q_star: None,
+                cn: Some(self.coefficients.cn),
+                ct: Some(self.coefficients.ct),
+                u_over_v: u / crate::record::wave_speed(f, case.tail.amplitude * d, case.tail.wavelength * d),
+            },
+            lateral_velocity_m_s: [self.velocity.y, self.velocity.z],
+            lateral_angular_velocity_rad_s: [self.angular_velocity.y, self.angular_velocity.z],
+            tail_rate_rad_s: self.tail_rate,
         }
     }
 }

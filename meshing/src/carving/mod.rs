@@ -26,11 +26,13 @@
 //! [`PlaneSide`] carves the tetrahedra on the rod's side of the plane with the rod's function
 //! alone, which cuts the plane's edges on the crease.
 
+pub mod closed_elements;
+
 use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::bisection::LinearMesh;
+use crate::background::bisection::LinearMesh;
 use crate::mesh::{dihedral_angles, tet_volume};
 
 /// A plane `x[axis] = value` that the background resolves with faces and that must stay flat.
@@ -348,7 +350,7 @@ mod tests {
     use crate::mesh::TetMesh;
 
     fn ball(alpha: f64) -> (LinearMesh, CarveStats) {
-        let bg = crate::bisection::graded_box([-1.0; 3], [1.0; 3], [4, 4, 4], |_| 0.15, 20);
+        let bg = crate::background::bisection::graded_box([-1.0; 3], [1.0; 3], [4, 4, 4], |_| 0.15, 20);
         carve(&bg, |p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.7, &[], None, alpha)
     }
 
@@ -385,7 +387,7 @@ mod tests {
     fn feature_plane_stays_flat() {
         // Half ball x <= 0: the plane x = 0 is a grid plane of the background.
         let axes: Vec<f64> = (0..=8).map(|i| -1.0 + 0.25 * i as f64).collect();
-        let bg = crate::bisection::graded_grid([&axes, &axes, &axes], |_| 0.15, 20);
+        let bg = crate::background::bisection::graded_grid([&axes, &axes, &axes], |_| 0.15, 20);
         let phi = |p: [f64; 3]| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.7).max(p[0]);
         let (m, _) = carve(&bg, phi, &[FeaturePlane { axis: 0, value: 0.0 }], None, 0.25);
         let q = TetMesh::from_linear(m.points.clone(), m.tets.clone(), |_| 1, |_, p, _| p).unwrap();
@@ -416,7 +418,7 @@ mod tests {
     #[test]
     fn plane_side_resolves_the_crease_of_a_rod_on_a_plane() {
         let axes: Vec<f64> = (0..=8).map(|i| -1.0 + 0.25 * i as f64).collect();
-        let bg = crate::bisection::graded_grid([&axes, &axes, &axes], |_| 0.12, 20);
+        let bg = crate::background::bisection::graded_grid([&axes, &axes, &axes], |_| 0.12, 20);
         let r = |p: [f64; 3]| p[1].hypot(p[2]);
         let rod = |p: [f64; 3]| 0.3 - r(p);
         let wall = |p: [f64; 3]| r(p) - 0.9;

@@ -1,6 +1,6 @@
 //! Topological improvement of the straight interior of a P2 mesh: 2-3 flips and edge removal.
 //!
-//! Vertex smoothing ([`crate::smoothing`]) cannot repair every element: a tetrahedron whose
+//! Vertex smoothing ([`crate::quality::smoothing`]) cannot repair every element: a tetrahedron whose
 //! four vertices are well placed relative to their other neighbours but badly relative to each
 //! other (a "cap" with one vertex near the opposite face, a "wedge" with two opposite edges
 //! nearly crossing) keeps its large dihedral angle wherever any single vertex goes. Changing
@@ -27,7 +27,7 @@
 //! and only interior faces and edges are flipped: every boundary triangle, its marker and its
 //! nodes, and every curved element stay exactly as they are (a boundary triangle may pass to a
 //! new tetrahedron), and the new edges' mid-nodes are their midpoints. A move that would make a
-//! tetrahedron with all six edges on the boundary is refused (see [`crate::closed_elements`]).
+//! tetrahedron with all six edges on the boundary is refused (see [`crate::carving::closed_elements`]).
 
 use std::collections::BTreeMap;
 

@@ -12,7 +12,7 @@
 
 use std::collections::HashSet;
 
-use crate::bisection::LinearMesh;
+use crate::background::bisection::LinearMesh;
 use crate::mesh::TetMesh;
 
 const EDGES: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];

@@ -43,7 +43,7 @@
 //!    (`t = J`). On the body's rear plane the ray is taken in that plane (`s* = 0`), so the
 //!    shell's side faces there are flat body faces, from the crease down to the filament's root.
 //! 4. Each surface triangle sweeps `J` prisms, split into three tetrahedra each with the side
-//!    diagonals chosen for the worst element (`split_prisms`, [`crate::prism`]; the
+//!    diagonals chosen for the worst element (`split_prisms`, [`crate::shell::prism`]; the
 //!    minimum-index rule is the start), so neighbouring prisms agree. Every mid-edge node is
 //!    the image under `G` of its edge's parametric midpoint: a radial edge's at `t = j + 1/2`,
 //!    an edge between two rays at the offset mesh's own mid-node of their surface edge. So the
@@ -52,14 +52,16 @@
 //! 5. The swimmer mesher then runs its smoothing and flips once more over the whole mesh
 //!    (`swimmer::polish_shell`), and slides the filament's vertices of the elements still below
 //!    the targets along the tube (`swimmer::slide_on_filament`,
-//!    [`crate::smoothing::slide_on_surface`]).
+//!    [`crate::quality::smoothing::slide_on_surface`]).
+
+pub mod prism;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use crate::geometry::{RootTaper, SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, TetMesh};
 use crate::p2::{TET_EDGES, TET_FACES};
-use crate::prism::PrismSplits;
+use crate::shell::prism::PrismSplits;
 
 /// Largest `rho kappa` of the offset tube: the normal rays of a curve cross at `1 / kappa`, and
 /// the layers on the inside of a bend are compressed by `1 - rho kappa`.
@@ -116,7 +118,7 @@ impl Shell {
 /// the parameter, ends included.
 pub fn curvature_radii(h: &crate::helix::Helix) -> Vec<f64> {
     let l = h.length();
-    (0..=CURVATURE_SAMPLES).map(|k| crate::tube::curvature_radius(h, l * k as f64 / CURVATURE_SAMPLES as f64)).collect()
+    (0..=CURVATURE_SAMPLES).map(|k| h.curvature_radius(l * k as f64 / CURVATURE_SAMPLES as f64)).collect()
 }
 
 /// Intervals of [`curvature_radii`].
@@ -473,7 +475,7 @@ pub fn add_shell(
         let marker = if level.iter().all(|&j| j == 0) { markers::TAIL } else { markers::BODY };
         triangles.push((key, marker));
     }
-    if std::env::var("HELISIM_MESH_DEBUG").is_ok() {
+    if log::log_enabled!(log::Level::Debug) {
         print_worst(&tets, &points, |n| {
             let (v, j) = decode(n);
             (j, outer.points[v as usize])
@@ -597,7 +599,7 @@ const SWEEP_TARGET: f64 = 20.0;
 /// (an edge along it, the opposite vertex near that edge) becomes a sliver there (C1: filament
 /// triangles of 178.5 degrees, elements of 1.2). A flip is made when it raises the worse
 /// [`sweep_score`] of the pair by a degree or more and both new elements are positively oriented
-/// with a quality ([`crate::flips::quality`]) at least the smaller of the old ones' and 1 (8 and
+/// with a quality ([`crate::quality::flips::quality`]) at least the smaller of the old ones' and 1 (8 and
 /// 165 degrees); the new edge `cd` is straight. Passes until none is made (at most 8); then the
 /// vertices slide along the tube ([`slide_on_offset_tube`]). Returns the mesh (renumbered), the
 /// number of flips and the number of slides.
@@ -710,7 +712,7 @@ fn flip_offset_surface(
                 .map(|t| {
                     let q = tets[t];
                     let x = straight([q[0], q[1], q[2], q[3]], &points);
-                    crate::flips::quality(x)
+                    crate::quality::flips::quality(x)
                 })
                 .into_iter()
                 .fold(f64::INFINITY, f64::min);
@@ -726,8 +728,8 @@ fn flip_offset_surface(
             if side(a) * side(b) >= 0.0 {
                 continue;
             }
-            let new_quality =
-                crate::flips::quality(straight(n1, &points)).min(crate::flips::quality(straight(n2, &points)));
+            let new_quality = crate::quality::flips::quality(straight(n1, &points))
+                .min(crate::quality::flips::quality(straight(n2, &points)));
             if new_quality < old_quality.min(1.0) {
                 continue;
             }
@@ -779,7 +781,7 @@ fn flip_offset_surface(
 /// Slide the offset tube's vertices along it where that raises the worst [`sweep_score`] of their
 /// triangles: a pattern search in the tangent plane (8 directions, steps of 0.3, 0.15 and 0.075
 /// of the shortest edge), each trial projected back onto the tube, accepted if it raises the
-/// vertex's worst triangle by half a degree and keeps its elements' [`crate::flips::quality`] at
+/// vertex's worst triangle by half a degree and keeps its elements' [`crate::quality::flips::quality`] at
 /// least the smaller of the old worst and 1. The rear plane's vertices stay (the crease). The
 /// moved vertex's edges get their mid-nodes back: on the tube for swept edges, straight inside.
 /// Returns the number of moves.
@@ -820,7 +822,7 @@ fn slide_on_offset_tube(
     let worst_tet = |v: u32, points: &[[f64; 3]]| {
         star[v as usize]
             .iter()
-            .map(|&t| crate::flips::quality([0, 1, 2, 3].map(|k| points[tets[t as usize][k] as usize])))
+            .map(|&t| crate::quality::flips::quality([0, 1, 2, 3].map(|k| points[tets[t as usize][k] as usize])))
             .fold(f64::INFINITY, f64::min)
     };
     let mut moves = 0;
@@ -899,7 +901,7 @@ fn slide_on_offset_tube(
     moves
 }
 
-/// Prisms scoring below this ([`crate::flips::quality`] of their worst tetrahedron: 2 is 16
+/// Prisms scoring below this ([`crate::quality::flips::quality`] of their worst tetrahedron: 2 is 16
 /// degrees, or 150) have their side diagonals reconsidered.
 const PRISM_TARGET: f64 = 2.0;
 
@@ -908,7 +910,7 @@ const PRISM_PASSES: usize = 8;
 
 /// Split the shell's `prisms` (node ids, bottom layer then top, the top vertex above the bottom
 /// one) into tetrahedra, choosing each side quadrilateral's diagonal for the worst element of the
-/// prisms that share it ([`crate::prism`]: any acyclic choice is conforming). The minimum-index
+/// prisms that share it ([`crate::shell::prism`]: any acyclic choice is conforming). The minimum-index
 /// rule is the start; a prism below [`PRISM_TARGET`] tries every other acyclic choice of its three
 /// diagonals and keeps the one that most raises the worst score of the prisms sharing them (its
 /// own and up to three neighbours). The sheared and twisted prisms near the root and in the
@@ -955,7 +957,7 @@ fn split_prisms(prisms: &[[u32; 6]], points: &[[f64; 3]]) -> (Vec<[u32; 4]>, usi
                 if mirrored {
                     q.swap(1, 2);
                 }
-                crate::flips::quality(q)
+                crate::quality::flips::quality(q)
             })
             .fold(f64::INFINITY, f64::min)
     };
@@ -1014,7 +1016,7 @@ fn split_prisms(prisms: &[[u32; 6]], points: &[[f64; 3]]) -> (Vec<[u32; 4]>, usi
 }
 
 /// Split each tetrahedron of `tets` whose six edges all lie on the boundary `triangles` into four
-/// at its centroid, as [`crate::closed_elements`] does for the carved mesh: at the root's
+/// at its centroid, as [`crate::carving::closed_elements`] does for the carved mesh: at the root's
 /// rim a prism of three rim rays has all its nodes on the boundary, and a pressure there would
 /// have no unknown velocity (the linear system is singular; B3 coarse with a shell: one such
 /// vertex, and before this split existed the solve stopped at a residual of 3e-6). Returns the
@@ -1065,7 +1067,7 @@ fn split_closed(tets: &mut Vec<[u32; 10]>, points: &mut Vec<[f64; 3]>, triangles
     closed.len()
 }
 
-/// Debug output (`HELISIM_MESH_DEBUG`): the shell's dihedral range and its worst elements, each
+/// Debug output (`log` at the debug level, `helisim -v`): the shell's dihedral range and its worst elements, each
 /// node as (layer, the point of the offset tube its ray starts from).
 fn print_worst(tets: &[[u32; 10]], points: &[[f64; 3]], origin: impl Fn(u32) -> (usize, [f64; 3])) {
     let mut bad: Vec<(f64, usize)> = Vec::new();
@@ -1079,14 +1081,14 @@ fn print_worst(tets: &[[u32; 10]], points: &[[f64; 3]], origin: impl Fn(u32) -> 
         }
     }
     bad.sort_by(|a, b| a.0.total_cmp(&b.0));
-    eprintln!("shell: dihedral {lo:.2}..{hi:.2}, {} elements outside 8..165", bad.len());
+    log::debug!("shell: dihedral {lo:.2}..{hi:.2}, {} elements outside 8..165", bad.len());
     for &(score, i) in bad.iter().take(6) {
         let at: Vec<(usize, [f64; 3])> = tets[i][..4].iter().map(|&n| origin(n)).collect();
-        eprintln!("  score {score:.2}: (layer, ray origin on the offset tube) {at:?}");
+        log::debug!("  score {score:.2}: (layer, ray origin on the offset tube) {at:?}");
     }
 }
 
-/// Debug output (`HELISIM_MESH_DEBUG`): the swept triangles of the offset tube by their smallest
+/// Debug output (`log` at the debug level, `helisim -v`): the swept triangles of the offset tube by their smallest
 /// angle, and by how transverse the rays are to them, `min n . ray` over their vertices (a prism
 /// over a triangle whose plane contains the rays is flat; below 0 it folds).
 fn print_surface(triangles: &[[[f64; 3]; 3]], apexes: &[[f64; 3]], rays: &[[[f64; 3]; 3]]) {
@@ -1097,8 +1099,8 @@ fn print_surface(triangles: &[[[f64; 3]; 3]], apexes: &[[f64; 3]], rays: &[[[f64
         let t = transverse(corners, apex, directions);
         by_ray[[0.2, 0.4, 0.6, 0.8].iter().filter(|&&bound| t >= bound).count()] += 1;
     }
-    eprintln!("shell: offset-tube triangles by smallest angle (<5, 5-10, 10-20, >=20 degrees) {by_angle:?}");
-    eprintln!("shell: ... by min |n . ray| (<0.2, 0.2-0.4, 0.4-0.6, 0.6-0.8, >=0.8) {by_ray:?}");
+    log::debug!("shell: offset-tube triangles by smallest angle (<5, 5-10, 10-20, >=20 degrees) {by_angle:?}");
+    log::debug!("shell: ... by min |n . ray| (<0.2, 0.2-0.4, 0.4-0.6, 0.6-0.8, >=0.8) {by_ray:?}");
 }
 
 #[cfg(test)]
@@ -1137,7 +1139,7 @@ mod tests {
                     if crate::mesh::tet_volume(x) < 0.0 {
                         x.swap(1, 2);
                     }
-                    crate::flips::quality(x)
+                    crate::quality::flips::quality(x)
                 })
                 .fold(f64::INFINITY, f64::min)
         };

@@ -44,7 +44,7 @@ pub enum AngleMeasure {
     /// `min(theta_min, 180 - theta_max)`: both ends alike.
     Symmetric,
     /// `min(theta_min, (180 - theta_max) 8 / 15)` = `8 q` with `q` the bound-relative
-    /// [`crate::flips::quality`]: 8 degrees on either bound of the 8..165 target, so that a move
+    /// [`crate::quality::flips::quality`]: 8 degrees on either bound of the 8..165 target, so that a move
     /// never trades a small angle for a large one beyond it.
     TargetBounds,
 }
@@ -59,7 +59,7 @@ fn angle_score_of(x: &[[f64; 3]; 10], measure: AngleMeasure) -> f64 {
     let v = [x[0], x[1], x[2], x[3]];
     match measure {
         AngleMeasure::Symmetric => dihedral_range(v).map_or(f64::NEG_INFINITY, |(lo, hi)| lo.min(180.0 - hi)),
-        AngleMeasure::TargetBounds => crate::flips::MIN_DIHEDRAL * crate::flips::quality(v),
+        AngleMeasure::TargetBounds => crate::quality::flips::MIN_DIHEDRAL * crate::quality::flips::quality(v),
     }
 }
 
@@ -663,7 +663,6 @@ mod tests {
         let surface = SlidingSurface { marker: markers::BODY, movable: &free, project: &project };
         let stats = slide_on_surface(&mut m, &surface, 10.0, 4, AngleMeasure::TargetBounds);
         let after = worst(&m);
-        eprintln!("worst score {before:.2} -> pushed {pushed_score:.2} -> slid {after:.2} ({} moves)", stats.moves);
         assert!(stats.moves > 0);
         assert!(after > 0.95 * before, "the slide left {after} against {before} before the push");
         assert!(farthest_off_sphere(&m, markers::BODY) < 1e-12, "a sphere node left the sphere");

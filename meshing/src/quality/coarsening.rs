@@ -13,15 +13,15 @@
 //! move they merge at the midpoint instead (the stars of both coned from it: on the bisection
 //! lattice a neighbour's own position lies in the planes of many of the star's faces, which would
 //! make flat elements). The checks: every new tetrahedron has positive volume and dihedral angles
-//! that score at least `min_quality` ([`crate::flips::quality`]). Only interior vertices move
+//! that score at least `min_quality` ([`crate::quality::flips::quality`]). Only interior vertices move
 //! (`movable`), so the boundary, its vertices and its triangles stay exactly as they are.
 //!
 //! Edges are taken shortest first relative to `h` at their midpoint (ties by vertex index, so the
 //! result does not depend on anything but the mesh), and a collapse is refused if a new edge would
 //! be longer than `longest` times `h` at its midpoint.
 
-use crate::bisection::LinearMesh;
-use crate::flips::quality;
+use crate::background::bisection::LinearMesh;
+use crate::quality::flips::quality;
 
 /// When to collapse an edge, and what the result may be.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,7 +200,7 @@ fn try_collapse(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bisection::graded_grid_stretched;
+    use crate::background::bisection::graded_grid_stretched;
 
     /// The boundary vertices of a linear mesh (on a face of one tetrahedron).
     fn on_boundary(m: &LinearMesh) -> Vec<bool> {

@@ -1,0 +1,61 @@
+//! Fingerprints: what a result depends on, in 16 hex digits.
+//!
+//! A result's fingerprint is the SHA-256 of the workflow's name, helisim's version, the case as
+//! it was run (its canonical TOML after every command-line override, without the free-text
+//! `case.notes`) and the content of any mesh file it read. Two results with the same fingerprint
+//! come from the same computation; resume (`sweep`, `benchmark`) and `ale --restart` trust a
+//! result or a checkpoint only when its fingerprint is the one they would compute now.
+
+use sha2::{Digest, Sha256};
+
+use crate::case::Case;
+use crate::output::IoError;
+
+/// The fingerprint of `case` run by `workflow` (`run`, `ale`).
+pub fn of_case(case: &Case, workflow: &str) -> Result<String, IoError> {
+    let mut c = case.clone();
+    c.case.notes.clear();
+    let mut h = Sha256::new();
+    h.update(workflow.as_bytes());
+    h.update([0]);
+    h.update(crate::record::HELISIM_VERSION.as_bytes());
+    h.update([0]);
+    h.update(c.to_toml().as_bytes());
+    if let Some(file) = &case.mesh.file {
+        let p = std::path::Path::new(file);
+        let bytes = std::fs::read(p).map_err(|e| IoError::new(p, e))?;
+        h.update([0]);
+        h.update(&bytes);
+    }
+    Ok(hex(&h.finalize()[..8]))
+}
+
+/// The fingerprint of some bytes (a checkpoint's state).
+pub fn of_bytes(bytes: &[u8]) -> String {
+    hex(&Sha256::digest(bytes)[..8])
+}
+
+fn hex(b: &[u8]) -> String {
+    b.iter().map(|x| format!("{x:02x}")).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fingerprint_follows_every_setting_but_the_notes() {
+        let text = "[case]\nname = \"T\"\n[fluid]\nfrequency = 2.0\n[channel]\nradius = 1.8\n[tail]\namplitude = 0.2\nwavelength = 1.6\n";
+        let a = Case::from_toml_str(text, "t").unwrap();
+        let fa = of_case(&a, "run").unwrap();
+        assert_eq!(fa.len(), 16);
+        assert_eq!(fa, of_case(&a.clone(), "run").unwrap(), "deterministic");
+        let mut b = a.clone();
+        b.case.notes = "other words".into();
+        assert_eq!(fa, of_case(&b, "run").unwrap());
+        let mut c = a.clone();
+        c.mesh.preset = crate::case::MeshPreset::Coarse;
+        assert_ne!(fa, of_case(&c, "run").unwrap());
+        assert_ne!(fa, of_case(&a, "ale").unwrap());
+    }
+}
