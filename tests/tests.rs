@@ -15,3 +15,4 @@ mod reliability;
 mod rft_physics;
 mod rft_thesis;
 mod swimmer_mesh;
+mod outputs;
