@@ -61,17 +61,26 @@ fn run_writes_paraview_files_the_vtk_reader_opens() {
     for f in ["flow.vtu", "swimmer.vtu", "channel.vtu"] {
         assert!(pvd.contains(f), "{pvd}");
     }
-    let files: Vec<String> = ["flow.vtu", "swimmer.vtu", "channel.vtu"].iter().map(|f| out.join(f).display().to_string()).collect();
+    let files: Vec<String> =
+        ["flow.vtu", "swimmer.vtu", "channel.vtu"].iter().map(|f| out.join(f).display().to_string()).collect();
     let args: Vec<&str> = files.iter().map(String::as_str).collect();
     let Some(text) = with_vtk(READ, &args) else { return };
     let lines: Vec<&str> = text.lines().collect();
     let flow = lines[0];
     assert!(flow.contains("[24]"), "quadratic tetrahedra: {flow}");
-    for a in ["point:velocity_lab:double:3", "point:velocity_swimmer_frame:double:3", "point:pressure:double:1", "cell:vorticity:double:3"] {
+    for a in [
+        "point:velocity_lab:double:3",
+        "point:velocity_swimmer_frame:double:3",
+        "point:pressure:double:1",
+        "cell:vorticity:double:3",
+    ] {
         assert!(flow.contains(a), "{a} in {flow}");
     }
     let swimmer = lines[1];
-    assert!(swimmer.contains("[22] True") && swimmer.contains("[4, 5]"), "body and tail only, every point used: {swimmer}");
+    assert!(
+        swimmer.contains("[22] True") && swimmer.contains("[4, 5]"),
+        "body and tail only, every point used: {swimmer}"
+    );
     for a in ["cell:marker:int:1", "point:pressure:double:1", "point:traction:double:3"] {
         assert!(swimmer.contains(a), "{a} in {swimmer}");
     }
@@ -89,7 +98,13 @@ fn the_outputs_page_lists_every_record_field() {
     let page = std::fs::read_to_string(repo().join("docs/reference/outputs.md")).unwrap();
     let record = helisim::record::RunRecord {
         schema_version: 1,
-        summary: helisim::record::Summary::from_star(&crate::util::load("channel1-center", "B3"), "m", 0.1, 0.2, Some(0.3)),
+        summary: helisim::record::Summary::from_star(
+            &crate::util::load("channel1-center", "B3"),
+            "m",
+            0.1,
+            0.2,
+            Some(0.3),
+        ),
         helisim_version: String::new(),
         fingerprint: String::new(),
         tail_model: String::new(),
@@ -119,7 +134,10 @@ fn the_outputs_page_lists_every_record_field() {
         total_seconds: 0.0,
         peak_rss_mb: 0.0,
         threads: 1,
-        mesh_sizes: helisim::record::MeshSizesRecord::from(&helisim::swimming::mesh_sizes(&crate::util::load("channel1-center", "B3"))),
+        mesh_sizes: helisim::record::MeshSizesRecord::from(&helisim::swimming::mesh_sizes(&crate::util::load(
+            "channel1-center",
+            "B3",
+        ))),
         mesh_file: Some(String::new()),
         min_dihedral_deg: 0.0,
         max_dihedral_deg: 0.0,
@@ -167,7 +185,17 @@ fn every_command_takes_the_shared_options() {
 fn mesh_takes_the_preset_and_threads_options() {
     let dir = tempdir();
     let vtu = dir.path().join("m.vtu");
-    let o = helisim(&["--threads", "1", "mesh", case_path("channel2-center", "B3*").to_str().unwrap(), "--preset", "coarse", "-o", vtu.to_str().unwrap(), "--json"]);
+    let o = helisim(&[
+        "--threads",
+        "1",
+        "mesh",
+        case_path("channel2-center", "B3*").to_str().unwrap(),
+        "--preset",
+        "coarse",
+        "-o",
+        vtu.to_str().unwrap(),
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["tets"].as_u64().unwrap() < 70_000, "the coarse preset: {}", v["tets"]);
@@ -195,7 +223,11 @@ fn terminal_output_has_no_debug_formatting() {
     let dir = tempdir();
     let text = std::fs::read_to_string(case_path("channel1-center", "B3")).unwrap();
     let case = dir.path().join("B3.toml");
-    std::fs::write(&case, with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")])).unwrap();
+    std::fs::write(
+        &case,
+        with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")]),
+    )
+    .unwrap();
     let out = dir.path().join("s");
     let o = helisim(&["sweep", case.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));

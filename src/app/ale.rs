@@ -210,6 +210,40 @@ pub fn run(case: &Case, out: &Path, opts: AleOptions) -> Result<AleOutcome> {
     Ok(AleOutcome { record, files: names.iter().map(|n| out.join(n)).collect() })
 }
 
+/// The lines `ale` prints for a record.
+pub fn summary_lines(r: &AleRecord) -> String {
+    let s = &r.summary;
+    let q = s.q_star.map_or("-".to_string(), |q| format!("{q:.4e}"));
+    let mut out = match &r.last_revolution {
+        Some(l) => format!(
+            "{}: last revolution U* = {:.5e} ({:.5e} to {:.5e}), Omega* = {:.5} ({:.5} to {:.5}), Q* = {:.4e} ({:.4e} to {:.4e})",
+            s.case, l.u_star.avg, l.u_star.min, l.u_star.max, l.omega_star.avg, l.omega_star.min, l.omega_star.max,
+            l.q_star.avg, l.q_star.min, l.q_star.max
+        ),
+        None => format!(
+            "{}: after {} steps (less than a revolution) U* = {:.5e}, Omega* = {:.5}, Q* = {q}",
+            s.case, r.steps, s.u_star, s.omega_star
+        ),
+    };
+    if let Some(qs) = &r.quasi_steady {
+        out += &format!(
+            "\n   quasi-steady on the initial mesh: U* = {:.5e} ({:+.2} %), Omega* = {:.5} ({:+.2} %), Q* = {:.4e}",
+            qs.u_star,
+            100.0 * (s.u_star / qs.u_star - 1.0),
+            qs.omega_star,
+            100.0 * (s.omega_star / qs.omega_star - 1.0),
+            qs.q_star
+        );
+    }
+    out += &format!(
+        "\n   {} tetrahedra, {} DOFs, {} steps, {:.1} s per step, {:.0} s in all, peak {:.0} MB; deformed mesh: smallest \
+         dihedral angle {:.1} degrees, smallest Jacobian ratio {:.3}",
+        r.tets, r.dofs, r.steps, r.seconds_per_step_mean, r.total_seconds, r.peak_rss_mb, r.deformed_min_dihedral_deg,
+        r.deformed_min_jacobian
+    );
+    out
+}
+
 fn motion_label(case: &Case) -> &'static str {
     match case.ale.motion {
         crate::case::AleMotion::Wave => "deformed straight cylinder",

@@ -251,6 +251,23 @@ pub fn run(case: &Case, out: &Path, opts: &RunOptions) -> Result<RunOutcome> {
     Ok(RunOutcome { record, files })
 }
 
+/// The line `run` prints for a record.
+pub fn summary_line(r: &RunRecord) -> String {
+    let q = r.summary.q_star.map_or("-".to_string(), |q| format!("{q:.4e}"));
+    format!(
+        "{}: U* = {:.5e} ({:.4e} m/s), Omega* = {:.5} ({:.4} Hz), Q* = {q}; {} tetrahedra, {} DOFs, {:.1} s, peak {:.0} MB",
+        r.summary.case,
+        r.summary.u_star,
+        r.summary.u_m_s,
+        r.summary.omega_star,
+        r.summary.omega_hz,
+        r.tets,
+        r.dofs,
+        r.total_seconds,
+        r.peak_rss_mb
+    )
+}
+
 /// The preset label of a result: the case's preset, or `file` for a mesh file.
 pub fn preset_label(case: &Case) -> String {
     if case.mesh.file.is_some() {

@@ -60,6 +60,9 @@ impl LinearMesh {
 struct Tagged {
     v: [u32; 4],
     tag: u8,
+    /// Measured against the size function and found small enough: it stays so (the size
+    /// function and the element do not change), so later rounds need not measure it again.
+    settled: bool,
 }
 
 fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -93,7 +96,7 @@ impl Refiner {
         b[..k].copy_from_slice(&t.v[1..=k]);
         b[k] = z;
         b[(k + 1)..4].copy_from_slice(&t.v[(k + 1)..4]);
-        [Tagged { v: a, tag }, Tagged { v: b, tag }]
+        [Tagged { v: a, tag, settled: false }, Tagged { v: b, tag, settled: false }]
     }
 
     fn has_hanging_node(&self, t: &Tagged) -> bool {
@@ -141,7 +144,7 @@ fn refine(
     max_levels: usize,
 ) -> LinearMesh {
     use rayon::prelude::*;
-    let mut tets: Vec<Tagged> = kuhn.into_iter().map(|v| Tagged { v, tag: 3 }).collect();
+    let mut tets: Vec<Tagged> = kuhn.into_iter().map(|v| Tagged { v, tag: 3, settled: false }).collect();
     let mut r = Refiner { points, midpoints: HashMap::new() };
     // Each round bisects every too-large tetrahedron once, then closes the hanging nodes.
     for _ in 0..3 * max_levels {
@@ -149,6 +152,9 @@ fn refine(
         let split: Vec<bool> = tets
             .par_iter()
             .map(|t| {
+                if t.settled {
+                    return false;
+                }
                 let p: Vec<[f64; 3]> = t.v.iter().map(|&i| r.points[i as usize]).collect();
                 let centroid = [
                     (p[0][0] + p[1][0] + p[2][0] + p[3][0]) / 4.0,
@@ -172,7 +178,7 @@ fn refine(
             if s {
                 next.extend(r.bisect(t));
             } else {
-                next.push(t);
+                next.push(Tagged { settled: true, ..t });
             }
         }
         tets = next;
