@@ -1,6 +1,6 @@
 //! Criterion bench of one ALE Navier–Stokes step with the implicit 2-DOF swimmer: a sphere
 //! (the "swimmer", free to translate and turn about x) in a closed tube whose mesh turns rigidly
-//! about x (the rotating-mesh mode of docs/ale.md), the tube wall sliding axially. About 68k
+//! about x (the rotating-mesh mode of docs/methods/ale.md), the tube wall sliding axially. About 68k
 //! DOFs; the step is assembly + the bordered GMRES with a reused, rotated factorisation.
 //!
 //! `cargo bench --bench ale`

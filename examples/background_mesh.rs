@@ -11,6 +11,7 @@ fn main() {
         channel_radius: 1.8,
         channel_length: 50.0,
         offset: 0.0,
+        axial: 0.0,
         body_radius: 0.79,
         cylinder_length: 3.21,
         hemisphere: true,

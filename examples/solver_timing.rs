@@ -44,7 +44,7 @@ fn main() {
             writeln!(f, "{} {} {:e}", i + 1, j + 1, v).unwrap();
         }
     }
-    // The drag of the same run against Haberman-Sayre (docs/fem.md quotes these).
+    // The drag of the same run against Haberman-Sayre (docs/methods/fem.md quotes these).
     let drag = 6.0 * std::f64::consts::PI * 0.3;
     let (fr, _) = s.reaction(&sol, markers::BODY, [0.0; 3]);
     let (ft, _) = s.traction_integral(&sol, markers::BODY, [0.0; 3]);

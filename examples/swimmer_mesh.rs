@@ -26,6 +26,7 @@ fn main() {
         channel_radius: num(2, 1.8),
         channel_length: 50.0,
         offset: num(3, 0.0),
+        axial: 0.0,
         body_radius: 0.79,
         cylinder_length: 3.21,
         hemisphere: true,

@@ -1,9 +1,9 @@
-//! The volume fill of a shelled swimmer mesh, measured against another mesher's (docs/meshing.md,
-//! "What a Delaunay fill would save"; the records in docs/validation/volume-fill-2026-12-21/).
+//! The volume fill of a shelled swimmer mesh, measured against another mesher's (docs/methods/meshing.md,
+//! "What a Delaunay fill would save"; the records in docs/records/volume-fill/).
 //!
 //! `cargo run --release --example volume_fill -- carve CASE OUT.msh` writes the carved part of the
 //! case's mesh (everything outside the shell's offset tube) as gmsh MSH 4.1, for
-//! `docs/validation/delaunay_packing.py`, which fills the same boundary with gmsh.
+//! `docs/records/volume-fill/delaunay_packing.py`, which fills the same boundary with gmsh.
 //!
 //! `cargo run --release --example volume_fill -- swim CASE CARVED.msh` reads a carved part (this
 //! mesher's, or gmsh's fill of the same boundary), sweeps the shell onto it with the mesher's own

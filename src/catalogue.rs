@@ -40,12 +40,13 @@ fn thesis_case(name: &str, set: CaseSet, b_mm: f64, lambda_mm: f64, f_hz: f64, n
     Case {
         case: CaseInfo { name: name.to_string(), set, notes },
         fluid: Fluid { density: 900.0, viscosity: 5.6, frequency: f_hz, length_unit: 0.01 },
-        channel: Channel { radius: channel_radius(channel), length: 50.0 },
+        channel: Channel { radius: channel_radius(channel), length: 50.0, ends: Ends::Open },
         body: Body { radius: 0.79, cylinder_length: 3.21, nose: Nose::Hemisphere },
         tail: Tail {
             amplitude: b_mm / 10.0,
             wavelength: lambda_mm / 10.0,
             length: 4.8,
+            length_is: LengthIs::Apparent,
             filament_radius: 0.05,
             envelope: EnvelopeKind::Exponential,
             envelope_rate: None,
@@ -53,7 +54,7 @@ fn thesis_case(name: &str, set: CaseSet, b_mm: f64, lambda_mm: f64, f_hz: f64, n
             handedness: HandednessKind::Left,
             phase_deg: 0.0,
         },
-        placement: Placement { offset: if set == CaseSet::Channel1Offcenter { 0.4 } else { 0.0 } },
+        placement: Placement { offset: if set == CaseSet::Channel1Offcenter { 0.4 } else { 0.0 }, axial: 0.0 },
         rft: thesis_rft(channel),
         mesh: MeshSettings::default(),
         solver: SolverSettings::default(),

@@ -267,7 +267,8 @@ pub struct MeshOverrides {
 /// `solver.*` from the command line.
 #[derive(Args)]
 pub struct SolverOverrides {
-    /// Override `solver.phases` (tail phases per revolution off the channel axis).
+    /// Override `solver.phases` (tail phases per revolution off the channel axis; `benchmark`:
+    /// default 4, converged to 0.02 %).
     #[arg(long)]
     pub phases: Option<u32>,
     /// Override `solver.tail_model`.

@@ -152,6 +152,18 @@ impl Source {
     fn applies_to(&self, set: &str) -> bool {
         self.reference.as_ref().is_none_or(|(_, sets)| sets.iter().any(|s| s == set))
     }
+
+    /// The source's part for one data set: a result's points of that set, a reference table that
+    /// applies to it whole (`None` where nothing is left).
+    pub fn restricted_to(&self, set: &str) -> Option<Source> {
+        match &self.reference {
+            Some((_, sets)) => sets.iter().any(|s| s == set).then(|| self.clone()),
+            None => {
+                let points: Vec<(String, Point)> = self.points.iter().filter(|(_, p)| p.set == set).cloned().collect();
+                (!points.is_empty()).then(|| Source { points, ..self.clone() })
+            }
+        }
+    }
 }
 
 /// How a reference table's column maps to a helisim quantity (one row of
@@ -373,7 +385,14 @@ pub fn sources_from_result_files(inputs: &[(PathBuf, Vec<Summary>)]) -> Vec<Sour
             keyed[idx].1.points.push((r.case.clone(), p));
         }
     }
-    keyed.into_iter().map(|(_, s)| s).collect()
+    // One colour per series: where there are several helisim series, each its own shade.
+    let mut out: Vec<Source> = keyed.into_iter().map(|(_, s)| s).collect();
+    if out.len() > 1 {
+        for (k, s) in out.iter_mut().enumerate() {
+            s.model = Model::HelisimSeries(k as u8);
+        }
+    }
+    out
 }
 
 fn tail_model_of(model: &str) -> String {

@@ -2,7 +2,8 @@
 //!
 //! A result's fingerprint is the SHA-256 of the workflow's name, helisim's version, the case as
 //! it was run (its canonical TOML after every command-line override, without the free-text
-//! `case.notes`) and the content of any mesh file it read. Two results with the same fingerprint
+//! `case.notes` and without the fields at their schema defaults, so that a field added to the
+//! schema leaves earlier results valid) and the content of any mesh file it read. Two results with the same fingerprint
 //! come from the same computation; resume (`sweep`, `benchmark`) and `ale --restart` trust a
 //! result or a checkpoint only when its fingerprint is the one they would compute now.
 
@@ -13,14 +14,27 @@ use crate::output::IoError;
 
 /// The fingerprint of `case` run by `workflow` (`run`, `ale`).
 pub fn of_case(case: &Case, workflow: &str) -> Result<String, IoError> {
-    let mut c = case.clone();
-    c.case.notes.clear();
+    let mut table = case.to_table();
+    for f in crate::case::schema::FIELDS {
+        let (section, name) = f.split();
+        let at_default =
+            f.default_value().is_some() && crate::case::schema::lookup(&table, f.key) == f.default_value().as_ref();
+        if at_default || f.key == "case.notes" {
+            let mut t = Some(&mut table);
+            for part in section.split('.') {
+                t = t.and_then(|t| t.get_mut(part)).and_then(|v| v.as_table_mut());
+            }
+            if let Some(t) = t {
+                t.remove(name);
+            }
+        }
+    }
     let mut h = Sha256::new();
     h.update(workflow.as_bytes());
     h.update([0]);
     h.update(crate::record::HELISIM_VERSION.as_bytes());
     h.update([0]);
-    h.update(c.to_toml().as_bytes());
+    h.update(toml::to_string(&table).expect("a case serialises").as_bytes());
     if let Some(file) = &case.mesh.file {
         let p = std::path::Path::new(file);
         let bytes = std::fs::read(p).map_err(|e| IoError::new(p, e))?;
@@ -57,5 +71,8 @@ mod tests {
         c.mesh.preset = crate::case::MeshPreset::Coarse;
         assert_ne!(fa, of_case(&c, "run").unwrap());
         assert_ne!(fa, of_case(&a, "ale").unwrap());
+        // A field set to its default is the same computation as the field left out.
+        let explicit = text.replace("[channel]", "[channel]\nlength = 50.0\nends = \"open\"");
+        assert_eq!(fa, of_case(&Case::from_toml_str(&explicit, "t").unwrap(), "run").unwrap());
     }
 }

@@ -1,5 +1,5 @@
 //! Richardson extrapolation of a three-mesh refinement sequence with a fixed size ratio `r`
-//! (docs/validation.md, "Mesh convergence").
+//! (docs/verification.md, "The swimmer's mesh convergence").
 //!
 //! With `f_h = f + C h^p`, three values `f_c, f_s, f_f` at sizes `r^2 h, r h, h` give the observed
 //! order and the extrapolated value

@@ -1,4 +1,4 @@
-//! Free swimming by quasi-steady Stokes mobility (DESIGN.md section 5.1): three unit problems on
+//! Free swimming by quasi-steady Stokes mobility (docs/methods/swimming.md): three unit problems on
 //! one mesh and one factorisation, combined so that the swimmer is force- and torque-free along
 //! and about its axis.
 //!
@@ -30,7 +30,7 @@ use crate::fem::solver::SolverError;
 use crate::fem::stokes::{Stokes, StokesSolution};
 
 /// The meshed geometry of a case: the true helical tube gets the smooth Gaussian root ramp with
-/// the case's `tail.envelope_width` (default `s0 = 0.3`, DESIGN.md section 3), whatever envelope
+/// the case's `tail.envelope_width` (default `s0 = 0.3`), whatever envelope
 /// the RFT uses; the straight form is the thesis' reference cylinder.
 pub fn domain(case: &Case) -> SwimmerDomain {
     let t = &case.tail;
@@ -43,7 +43,7 @@ pub fn domain(case: &Case) -> SwimmerDomain {
         meshing::Helix::new(
             t.amplitude,
             t.wavelength,
-            t.length,
+            t.apparent_length(),
             Envelope::Gaussian { width: t.envelope_width() },
             helix.handedness(),
             helix.phase(),
@@ -54,6 +54,7 @@ pub fn domain(case: &Case) -> SwimmerDomain {
         channel_radius: case.channel.radius,
         channel_length: case.channel.length,
         offset: case.placement.offset,
+        axial: case.placement.axial,
         body_radius: case.body.radius,
         cylinder_length: case.body.cylinder_length,
         hemisphere: case.body.nose == Nose::Hemisphere,
@@ -139,7 +140,7 @@ pub struct FreeSwimming {
     /// `(Q_inlet + Q_outlet) / max |Q|`: the flow the discrete field loses between the inlet and
     /// the outlet. With the constants in the P1 pressure space the boundary fluxes of a solution
     /// sum to zero, so on a valid mesh this is at the solver's precision; a tail surface that
-    /// covers itself twice (docs/meshing.md, "The grading of the shelled mesh") breaks that.
+    /// covers itself twice (docs/methods/meshing.md, "The grading of the shelled mesh") breaks that.
     pub flux_imbalance: f64,
     /// The lab-frame flow of the free-swimming state at the mesh nodes.
     #[serde(skip)]
@@ -210,17 +211,54 @@ pub fn free_swimming(mesh: &TetMesh, chi: f64) -> Result<FreeSwimming, SolverErr
     free_swimming_with(mesh, chi, TailMotion::RigidRotation)
 }
 
+/// The set-up of a free-swimming solve beyond the mesh and the tail's motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Setup {
+    /// No-slip lids at the channel's ends instead of open, traction-free ends.
+    pub closed_ends: bool,
+    /// The tail's rate is prescribed relative to the body (the motor's), not in the lab frame.
+    pub relative_tail_rate: bool,
+}
+
+impl Setup {
+    /// The set-up a case asks for.
+    pub fn of_case(case: &Case) -> Self {
+        Setup {
+            closed_ends: case.channel.ends == crate::case::Ends::Closed,
+            relative_tail_rate: case.solver.tail_rate == crate::case::TailRate::Relative,
+        }
+    }
+}
+
 /// [`free_swimming`] with the given tail motion: the unit problems of [`Resistance::compute`]
 /// (the swimmer translating along x, turning about x, the tail turning) on one factorisation,
 /// balanced by [`Resistance::axial_swimming`].
 pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Result<FreeSwimming, SolverError> {
+    free_swimming_in(mesh, chi, motion, Setup::default())
+}
+
+/// [`free_swimming_with`] in the set-up `setup`: closed ends are no-slip lids (the pressure,
+/// then determined up to a constant, pinned at one vertex); a relative tail rate turns the tail
+/// with the body plus the prescribed rate ([`Resistance::axial_swimming_relative`]).
+pub fn free_swimming_in(
+    mesh: &TetMesh,
+    chi: f64,
+    motion: TailMotion,
+    setup: Setup,
+) -> Result<FreeSwimming, SolverError> {
     let t0 = Instant::now();
-    let stokes = Stokes::new(mesh, 1.0, &[markers::WALL, markers::BODY, markers::TAIL], false)?;
+    let mut dirichlet = vec![markers::WALL, markers::BODY, markers::TAIL];
+    if setup.closed_ends {
+        dirichlet.extend([markers::INLET, markers::OUTLET]);
+    }
+    let stokes = Stokes::new(mesh, 1.0, &dirichlet, setup.closed_ends)?;
     let t_factor = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let tail_rate = -chi * 2.0 * PI;
     let res = Resistance::compute(&stokes, [0.0; 3], motion, &[0, 3])?;
-    let swim = res.axial_swimming(tail_rate).ok_or(SolverError::Singular)?;
+    let swim =
+        if setup.relative_tail_rate { res.axial_swimming_relative(tail_rate) } else { res.axial_swimming(tail_rate) }
+            .ok_or(SolverError::Singular)?;
     let axial = |p: &PartLoads| AxialLoad {
         body_force: p.body[0],
         body_torque: p.body[3],
@@ -248,7 +286,12 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
         body_rotation: res.body_rotation.map(|_| traction_of(&res.solutions[3])),
         solutions: Vec::new(),
     };
-    let (ut, wt) = by_traction.axial_swimming(tail_rate).map_or((f64::NAN, f64::NAN), |s| (s.u, s.body_rate));
+    let by_traction_swim = if setup.relative_tail_rate {
+        by_traction.axial_swimming_relative(tail_rate)
+    } else {
+        by_traction.axial_swimming(tail_rate)
+    };
+    let (ut, wt) = by_traction_swim.map_or((f64::NAN, f64::NAN), |s| (s.u, s.body_rate));
     let (u, w) = (swim.u, swim.body_rate);
     let values: Vec<f64> = (0..res.solutions[0].values.len())
         .map(|i| weights.iter().zip(&res.solutions).map(|(c, s)| c * s.values[i]).sum())
@@ -258,7 +301,9 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
     let combined = StokesSolution { values, residual: Vec::new(), stats: res.solutions[0].stats };
     let q = stokes.flux(&combined, markers::OUTLET);
     let q_in = stokes.flux(&combined, markers::INLET);
-    let flux_imbalance = (q_in + q) / q_in.abs().max(q.abs()).max(f64::MIN_POSITIVE);
+    // Closed ends carry no flux by their boundary condition: nothing to balance.
+    let flux_imbalance =
+        if setup.closed_ends { 0.0 } else { (q_in + q) / q_in.abs().max(q.abs()).max(f64::MIN_POSITIVE) };
     // The far field's weak flux through four cross-sections, which a locally conservative field
     // would share with the outlet (docs/methods/meshing.md, "Long far-field cells").
     if log::log_enabled!(log::Level::Debug) {
@@ -276,7 +321,9 @@ pub fn free_swimming_with(mesh: &TetMesh, chi: f64, motion: TailMotion) -> Resul
     let loads = reaction[0].scaled(u).add(&reaction[1].scaled(w)).add(&reaction[2].scaled(tail_rate));
     // The tail's load is balanced by the motor: the motor torque on the tail is -T_tail.
     let motor_torque = -loads.tail_torque;
-    let power = -(loads.body_force * u + loads.tail_force * u + loads.body_torque * w + loads.tail_torque * tail_rate);
+    // The tail's own rate in the lab frame: the prescribed one, plus the body's when relative.
+    let tail_lab = if setup.relative_tail_rate { tail_rate + w } else { tail_rate };
+    let power = -(loads.body_force * u + loads.tail_force * u + loads.body_torque * w + loads.tail_torque * tail_lab);
     let sign = tail_rate.signum();
     Ok(FreeSwimming {
         u_star: u,

@@ -1,4 +1,4 @@
-//! The verification problems of the finite-element core (DESIGN.md section 8), as library code
+//! The verification problems of the finite-element core (docs/verification.md), as library code
 //! so that the tests assert them and `helisim validate` prints them from one source.
 //!
 //! Each problem returns [`Check`]s: a computed quantity, the exact value it is held against, and

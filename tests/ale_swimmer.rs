@@ -1,4 +1,4 @@
-//! The ALE method on a thesis robot (issue 6, test 3): in the Stokes limit it must reproduce
+//! The ALE method on a thesis robot: in the Stokes limit it must reproduce
 //! the quasi-steady mobility of the same tail model on the same mesh, and at the thesis'
 //! Reynolds number approach it within the inertial correction.
 
@@ -74,7 +74,7 @@ fn ale_at_the_thesis_reynolds_number_approaches_the_quasi_steady_state() {
     // on the viscous time scale (about half a revolution at Re = 0.05).
     let case = short_b3(AleMotion::RigidRotation);
     let mut run = AleCase::new(&case).unwrap();
-    // 16 steps per revolution are within 0.2 % of the converged time step (docs/ale.md).
+    // 16 steps per revolution are within 0.2 % of the converged time step (docs/methods/ale.md).
     run.steps_per_revolution = 16;
     run.settings.dt = 1.0 / 16.0;
     run.total_steps = 16;

@@ -1,5 +1,5 @@
-//! Verification of the ALE Navier–Stokes solver (issue 6, tests 1 and 2, and the implicit
-//! rigid-body coupling) on small structured meshes.
+//! Verification of the ALE Navier–Stokes solver (the translating and rotating
+//! sphere, and the implicit rigid-body coupling) on small structured meshes.
 
 use std::f64::consts::PI;
 

@@ -34,9 +34,9 @@ fn benchmark_of_channel_2_writes_its_report_and_compares_in_one_sign_convention(
         "comparison.csv",
         "report.md",
         "report.html",
-        "plots/U_star_by_robot.svg",
-        "plots/U_star_by_robot.png",
-        "plots/U_over_V_vs_wavelength.png",
+        "plots/channel2-center/U_star_by_robot.svg",
+        "plots/channel2-center/U_star_by_robot.png",
+        "plots/channel2-center/U_over_V_vs_wavelength.png",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }

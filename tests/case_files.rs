@@ -123,7 +123,7 @@ fn out_of_range_ale_settings_name_the_field_and_the_range() {
 
 /// The helical tube's shelled mesh is graded at 1.0 and every mesh without the shell at 0.8
 /// (`meshing::swimmer::ISOTROPIC_GRADING`): `shell = false` must not inherit the shelled mesh's
-/// grading, whose measurements (docs/meshing.md, "The grading of the shelled mesh") hold with the
+/// grading, whose measurements (docs/methods/meshing.md, "The grading of the shelled mesh") hold with the
 /// shell only. An explicit grading replaces either.
 #[test]
 fn only_the_shelled_mesh_takes_the_faster_grading() {
@@ -219,7 +219,7 @@ fn tail_shell_settings_reach_the_mesher_and_are_range_checked() {
         ("tail_size = 0.2", "mesh.shell_size", "none at the tail size 0.2: at most 0.500"),
         ("tail_size = 0.2", "mesh.shell_size", "a tail size of at most 0.0870"),
         // The offset tube's elements within twice its radius: at the coarse preset (tail size
-        // 0.0825) a size factor of 1.3 made 12 of the 55 case files' meshes fail (2026-12-18).
+        // 0.0825) a size factor of 1.3 made 12 of the 55 case files' meshes fail.
         ("shell_size = 1.3\npreset = \"coarse\"", "mesh.shell_size", "0.8 to 1.212"),
         ("shell_ratio = 2\nshell_size = 1.05\ntail_size = 0.1", "mesh.shell_size", "0.8 to 1.000"),
     ] {

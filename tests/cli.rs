@@ -233,6 +233,31 @@ fn ale_writes_series_snapshots_and_a_checkpoint_and_restarts_from_it() {
     let o = crate::util::helisim(&refs);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("belongs to another run"));
+    // A restart cannot shorten the run: the checkpoint is at step 4, half a revolution is 2 steps.
+    let run_err = |a: Vec<String>| {
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = crate::util::helisim(&refs);
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (code, err) = run_err(args("0.5", true));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("cannot shorten a run"), "{err}");
+    // The case file edited since the checkpoint (the viscosity, so mu* changes): refused.
+    let edited = std::fs::read_to_string(&case).unwrap().replace("viscosity = 5.6", "viscosity = 0.56");
+    std::fs::write(&case, &edited).unwrap();
+    let (code, err) = run_err(args("1.5", true));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("belongs to another run") && err.contains("case file"), "{err}");
+    std::fs::write(&case, edited.replace("viscosity = 0.56", "viscosity = 5.6")).unwrap();
+    // A checkpoint whose state was edited into other valid JSON: refused by its checksum.
+    let cp = out.join("checkpoint.json");
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&cp).unwrap()).unwrap();
+    let x = v["state"]["speed"][0].as_f64().unwrap();
+    v["state"]["speed"][0] = serde_json::json!(1000.0 * x);
+    std::fs::write(&cp, serde_json::to_vec(&v).unwrap()).unwrap();
+    let (code, err) = run_err(args("1.5", true));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("checksum"), "{err}");
 }
 
 #[test]
@@ -338,7 +363,7 @@ fn sweep_side_by_side_finishes_with_the_one_at_a_time_numbers() {
     assert_same_up_to_rounding(records[0], records[1], "one case at a time against side by side");
 }
 /// Off the axis each phase is meshed anew; the record's angles must be the worst of those meshes
-/// (they were the first phase's only, which hid a phase mesh of 6.49 degrees: docs/meshing.md).
+/// (they were the first phase's only, which hid a phase mesh of 6.49 degrees: docs/methods/meshing.md).
 #[test]
 fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
     let dir = crate::util::tempdir();
@@ -379,7 +404,7 @@ fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
 }
 
 /// The flow on A2 with `mesh.shell_size = 1.3`, whose filament surface covered spots twice until
-/// the shell's fold was mended (docs/meshing.md), keeps its flux: the inlet's leaves through the
+/// the shell's fold was mended (docs/methods/meshing.md), keeps its flux: the inlet's leaves through the
 /// outlet, and `run` warns of nothing (it lost 2.0e-3 and warned).
 #[test]
 fn run_on_a2_with_the_coarser_shell_keeps_its_flux() {
@@ -420,7 +445,7 @@ fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
 }
 
 /// A2 with `mesh.shell_size = 1.3` (its tail surface covered spots twice until the shell's fold
-/// was mended; docs/meshing.md, "The grading of the shelled mesh"), without VTK output, written
+/// was mended; docs/methods/meshing.md, "The grading of the shelled mesh"), without VTK output, written
 /// into `dir`.
 fn a2_with_shell_size_1_3(dir: &std::path::Path) -> std::path::PathBuf {
     let text = std::fs::read_to_string(case_path("channel1-center", "A2")).unwrap();

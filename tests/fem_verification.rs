@@ -1,9 +1,9 @@
-//! The finite-element core against exact solutions (DESIGN.md section 8): manufactured solutions
+//! The finite-element core against exact solutions (docs/verification.md): manufactured solutions
 //! with observed orders, a solution in the discrete space, Poiseuille flow, a sphere in a tube
 //! (Haberman–Sayre), a sphere rotating in a concentric sphere, and reaction forces against
 //! traction integrals. The problems live in `helisim::validation` (also run by
 //! `helisim validate`); `cargo test --release fem_verification -- --nocapture` prints the tables
-//! quoted in docs/fem.md.
+//! quoted in docs/methods/fem.md.
 
 use helisim::validation::{self, Check};
 

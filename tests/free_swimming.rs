@@ -1,5 +1,5 @@
 //! Free swimming by mobility: symmetry checks (coarse and standard meshes) and the presets' mesh
-//! convergence (ignored; the thesis comparison is docs/validation.md).
+//! convergence (ignored; the thesis comparison is docs/validation/README.md).
 
 use helisim::swimming::{domain, free_swimming};
 use meshing::swimmer::{swimmer_mesh, MeshSizes, Preset};
@@ -19,7 +19,7 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
         let mut c = load("channel1-center", "B3");
         c.tail.phase_deg = phase;
         // The standard preset: the reaction-traction check below needs it (at the coarse preset
-        // the traction-based U* is 12.7 % above the reaction; docs/validation.md).
+        // the traction-based U* is 12.7 % above the reaction; docs/verification.md).
         let (m, r) = swimmer_mesh(&domain(&c), &MeshSizes::preset(Preset::Standard)).unwrap();
         let fs = free_swimming(&m, 1.0).unwrap();
         println!(
@@ -35,8 +35,7 @@ fn centre_case_does_not_depend_on_the_tail_phase() {
     // regularisation `delta = 1e-6`, most of them GMRES (src/fem/solver.rs
     // `REGULARISATION_DELTA_SINGLE`). The default mesh's tail shell, with its elements long along
     // the filament, takes more: with one layer 3-4 here and 2-8 over the 93 solves of the 31 CFD
-    // cases; with two, whose first layer is 0.021 thick, 7-10 here and 2-11 over the 93 solves
-    // (2026-12-18, docs/validation.md "All 31 cases on the layered shell").
+    // cases; with two, whose first layer is 0.021 thick, 7-10 here and 2-11 over the 93 solves.
     for (steps, residual) in a.solves.iter().chain(&b.solves) {
         assert!(*steps <= 12 && *residual < 1e-12, "solve took {steps} steps to residual {residual:.2e}");
     }
@@ -132,7 +131,7 @@ fn richardson_study(levels: [MeshSizes; 3]) -> [(f64, f64); 3] {
 /// where its other sizes are 1.5 times, and an error that the other levels have almost none of
 /// (one layer +0.48 % in B3's U* at the standard preset, two layers within 0.03 % of three), so
 /// the presets themselves are not one asymptotic sequence: B3's U* steps 2.9e-4 and 3.4e-5,
-/// "order" 5.3 (2026-12-18, docs/validation.md "Mesh convergence").
+/// "order" 5.3 (docs/verification.md).
 fn study_level(p: Preset) -> MeshSizes {
     let mut s = MeshSizes::preset(p);
     let standard_layers = MeshSizes::preset(Preset::Standard).shell.map_or(1, |shell| shell.layers);
@@ -142,9 +141,9 @@ fn study_level(p: Preset) -> MeshSizes {
     s
 }
 
-/// Issue 5's mesh-convergence claim: on B3 the three presets (sizes in the ratio 1.5) converge
+/// The presets' mesh-convergence claim: on B3 the three presets (sizes in the ratio 1.5) converge
 /// with an observed order between 1.5 and 5, and the standard preset is within 1 % of the
-/// Richardson-extrapolated U*, Omega*, Q* (docs/validation.md, "Mesh convergence"; on the default
+/// Richardson-extrapolated U*, Omega*, Q* (docs/verification.md; on the default
 /// layered shell at grading 1.0, with the coarse level's two layers of [`study_level`], +0.22 /
 /// +0.14 / +0.33 % at orders 3.21 / 3.57 / 2.73, 88 s, the fine mesh 799k DOFs; at grading 0.8
 /// +0.26 / +0.18 / +0.32 %; with one layer at every preset +0.50 / +0.27 / +0.50 %; on the
@@ -165,9 +164,8 @@ fn standard_preset_is_within_one_percent_of_the_extrapolated_values() {
 }
 
 /// The same study refined uniformly: the grading scales with the sizes too (1.5, 1.0, 0.667), so
-/// the elements at a distance from the swimmer refine as well (docs/validation.md, "Uniform
-/// refinement"). Measured on the default layered shell at grading 1.0 (2026-12-18, nineteenth
-/// session): standard +0.41 / +0.23 / +0.56 % from the extrapolated U*, Omega*, Q* (orders 2.98 /
+/// the elements at a distance from the swimmer refine as well (docs/verification.md).
+/// Measured on the default layered shell at grading 1.0: standard +0.41 / +0.23 / +0.56 % from the extrapolated U*, Omega*, Q* (orders 2.98 /
 /// 3.33 / 2.70; 107 s, 5.0 GB); at grading 0.8 +0.40 / +0.23 / +0.51 %; with one layer at every
 /// preset +0.61 / +0.29 / +0.65 %; on the isotropic mesh +0.85 / +0.45 / +0.93 %. The layered and
 /// the isotropic families' limits differ by 0.08-0.17 % (0.05-0.11 % at grading 0.8, 0.19-0.42 %

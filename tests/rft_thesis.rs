@@ -3,7 +3,7 @@
 //! Each row is run from the checked-in case file of the experiment set, with the tail frequency
 //! the thesis' RFT run used (the table's `f_hz`: for B2 3.7023 Hz against the measured 3.805, and
 //! small roundings elsewhere). `cargo test --release rft_thesis -- --nocapture` prints the tables
-//! quoted in docs/rft.md.
+//! quoted in docs/methods/rft.md.
 
 use std::f64::consts::PI;
 
@@ -110,9 +110,9 @@ fn lauga_speed_matches_the_channel2_rftwall_column() {
 #[test]
 fn lighthill_channel2_is_reproduced_as_far_as_the_stated_model_allows() {
     // The thesis' channel-2 Lighthill U column is not fully reproducible from its stated model
-    // (up to 3.5 % off), and its C6* Omega is 13 % above what the model gives (docs/rft.md).
+    // (up to 3.5 % off), and its C6* Omega is 13 % above what the model gives (docs/methods/rft.md).
     let rows = reproduce("rft_channel2", "channel2-experiment", Coefficients::Lighthill, "U_rft_m_s", "Omega_rft_hz");
     assert_within(&rows, 0.04, 1e-2, &["C6*"]);
     let c6 = rows.iter().find(|r| r.0 == "C6*").unwrap();
-    assert!(rel(c6.3, c6.4) < -0.10, "C6* Omega now agrees ({:+.3}): update docs/rft.md", rel(c6.3, c6.4));
+    assert!(rel(c6.3, c6.4) < -0.10, "C6* Omega now agrees ({:+.3}): update docs/methods/rft.md", rel(c6.3, c6.4));
 }

@@ -14,7 +14,7 @@ fn mesh(case: &Case) -> (meshing::TetMesh, MeshReport) {
     swimmer_mesh(&domain(case), &mesh_sizes(case)).unwrap_or_else(|e| panic!("{}: {e}", case.case.name))
 }
 
-/// Validity (asserted) and the issue's targets (returned as the list of misses).
+/// Validity (asserted) and the mesher's targets (returned as the list of misses).
 fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) -> Vec<String> {
     let q = &r.quality;
     let [ev, et, eb] = r.errors();
@@ -37,15 +37,15 @@ fn check(label: &str, m: &meshing::TetMesh, r: &MeshReport) -> Vec<String> {
     assert!(q.min_jacobian_ratio > 0.0, "{label}: curved element inverted ({})", q.min_jacobian_ratio);
     let orphans = meshing::carving::closed_elements::vertices_without_interior_node(m);
     assert!(orphans.is_empty(), "{label}: pressure vertices with every node on the boundary: {orphans:?}");
-    // The issue's targets: volume 0.3 %, tail area 0.5 %, body area 0.3 %, dihedral angles
+    // The mesher's targets: volume 0.3 %, tail area 0.5 %, body area 0.3 %, dihedral angles
     // 8..165 degrees.
     r.target_misses().into_iter().map(|m| format!("{label}: {m}")).collect()
 }
 
-/// Sort a mesh's target misses: the issue's targets are for the helical tube and the straight
+/// Sort a mesh's target misses: the mesher's targets are for the helical tube and the straight
 /// cylinder, which are asserted; the sheared cylinder (the thesis' travelling-wave shape, not one
-/// of the issue's forms) must be valid (asserted in [`check`]) and its misses are reported. Its tail
-/// area is erratic in the size (B3: -0.09 % at tail size 0.0975, -1.05 % at 0.09; docs/meshing.md).
+/// of the target forms) must be valid (asserted in [`check`]) and its misses are reported. Its tail
+/// area is erratic in the size (B3: -0.09 % at tail size 0.0975, -1.05 % at 0.09; docs/methods/meshing.md).
 fn file_misses(case: &Case, missed: Vec<String>, misses: &mut Vec<String>, reported: &mut Vec<String>) {
     if case.solver.tail_model == helisim::case::TailModel::TravellingWave {
         reported.extend(missed);
@@ -57,8 +57,8 @@ fn file_misses(case: &Case, missed: Vec<String>, misses: &mut Vec<String>, repor
 fn representative() -> Vec<(String, Case)> {
     let mut out = Vec::new();
     for (set, robot) in [("channel1-center", "A1"), ("channel1-center", "B3"), ("channel1-experiment", "D6")] {
-        // The standard preset, for which the issue's targets are claimed (at the coarse one the 55
-        // case files meet them too since the fourteenth session, A2 off the axis at -0.45 %, but A1
+        // The standard preset, for which the mesher's targets are claimed (at the coarse one the 55
+        // case files meet them too, A2 off the axis at -0.45 %, but A1
         // moved off the axis, which is no case file, misses the tail area: -0.57 %).
         let mut c = load(set, robot);
         c.mesh.preset = MeshPreset::Standard;
@@ -76,7 +76,7 @@ fn representative() -> Vec<(String, Case)> {
     c.mesh.tail_form = helisim::case::TailForm::Straight;
     out.push(("B3 straight".into(), c.clone()));
     // Off the axis too: there the grid's z planes must run through the swimmer's axis, or the
-    // thin cylinder is carved into rows of wide chords (tail area +1.3 % before; docs/meshing.md).
+    // thin cylinder is carved into rows of wide chords (tail area +1.3 % before; docs/methods/meshing.md).
     c.placement.offset = 0.4;
     out.push(("B3 straight off-center".into(), c));
     // The isotropic mesh down to the filament, which `mesh.shell = false` asks for.
@@ -86,7 +86,7 @@ fn representative() -> Vec<(String, Case)> {
     out.push(("B3 isotropic".into(), c));
     // A coarse helix: where a curved face is too curved for its element, its mid-nodes must be
     // pulled towards the chords only as far as needed. Put onto the chords, the neighbouring thin
-    // faces folded and B2's tail area came out +1.37 % (docs/meshing.md, "Pulled, not
+    // faces folded and B2's tail area came out +1.37 % (docs/methods/meshing.md, "Pulled, not
     // straightened"); now +0.16 %.
     let mut c = load("channel1-center", "B2");
     c.mesh.preset = MeshPreset::Coarse;
@@ -100,7 +100,7 @@ fn swimmer_meshes_are_watertight_valid_and_accurate() {
     for (label, case) in representative() {
         let (m, r) = mesh(&case);
         file_misses(&case, check(&label, &m, &r), &mut misses, &mut reported);
-        // The economy fill: the standard preset's shelled meshes within the issue's budget. D6
+        // The economy fill: the standard preset's shelled meshes within the element budget. D6
         // would have 150 280 (center) without it and is refilled; B3 (94 747) is not touched.
         let sizes = mesh_sizes(&case);
         if case.mesh.preset == MeshPreset::Standard && sizes.shell.is_some() {
@@ -154,19 +154,19 @@ fn phase_meshes_outside_the_angles_are_remade_on_a_shifted_lattice() {
     assert_eq!(r180.lattice_shift, 0.0, "a mesh within the targets on the first lattice was remade");
 }
 
-/// The tail shell (`meshing::shell`; the helical tube's default since 2026-12-18, `mesh.shell`):
+/// The tail shell (`meshing::shell`; the helical tube's default, `mesh.shell`):
 /// valid and watertight, fewer elements than the isotropic mesh, every vertex of the filament
-/// exactly on the tube, volume and areas within the issue's targets, the shell reaching the rear
+/// exactly on the tube, volume and areas within the mesher's targets, the shell reaching the rear
 /// face all round (its rim on the face: the carving puts vertices on the offset tube's crease with
 /// it, `carving::PlaneSide`; with the chamfered crease before, A1's body area was +0.47 % and
 /// the rim up to 0.043 short of the face), and no pressure left without an unknown velocity (at
 /// the root's rim a prism of three boundary rays has every node on the boundary: B3's coarse
 /// solve stopped at a residual of 3e-6 before they were split). The dihedral angle targets are
-/// asserted on all six (docs/meshing.md, "The tail shell", has all 55 case files).
+/// asserted on all six (docs/methods/meshing.md has the census of all 55 case files).
 /// B4 off the axis at the tail phase 270 degrees: a closed element split at its curved centre
 /// left a flat sub-tetrahedron, and the mesher failed (split at the vertices' centroid now).
 ///
-/// Two shells: the measured one of the twelfth session (ratio 3, 2 layers, at the standard
+/// Two shells: a thicker one (ratio 3, 2 layers, at the standard
 /// preset), and the default (ratio 2, size factor 1.15) at the standard preset, with 2 layers,
 /// and at the coarse one, with 1 layer, which keeps its prisms' proportions at the coarse preset
 /// where the first did not (55 and 55 of the 55 case files within the angles at the coarse and
@@ -214,7 +214,7 @@ fn tail_shell_meshes_are_valid_smaller_and_exact_on_the_filament() {
         assert!(shell.tets > 0 && shell.rho_kappa <= meshing::shell::MAX_RHO_KAPPA + 1e-9);
         assert!(r.quality.tets < isotropic_tets, "{label}: {} tets, isotropic {isotropic_tets}", r.quality.tets);
         assert_eq!(shell.rim_gap, 0.0, "{label}: the shell stops short of the rear face");
-        // 2026-12-17 (evening): A6 9.11-162.9 degrees and B3 9.06-160.3 once the filament's vertices slide
+        // A6 9.11-162.9 degrees and B3 9.06-160.3 once the filament's vertices slide
         // after the sweep (6.95 and 7.55 before; B3 8.51 with the collar), D6 9.0-161.8 (7.85-165.4
         // before the offset tube's vertices slid along it).
         assert!(misses.is_empty(), "{label}: {misses:?}");
@@ -274,7 +274,7 @@ fn sheared_tail_root_leaves_no_pressure_without_unknowns() {
     assert_eq!(meshing::carving::closed_elements::vertices_without_interior_node(&m), Vec::<u32>::new());
     m.check_topology().unwrap();
     assert!(r.quality.min_jacobian_ratio > 0.0);
-    // Not `check`: this mesh misses the tail-area target (-0.9 %, docs/meshing.md), which is
+    // Not `check`: this mesh misses the tail-area target (-0.9 %, docs/methods/meshing.md), which is
     // another matter than the one guarded here.
     println!("A1 sheared: {} closed tetrahedra split, tail area error {:+.2e}", r.closed_split, r.errors()[1]);
 }

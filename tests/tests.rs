@@ -15,4 +15,5 @@ mod outputs;
 mod reliability;
 mod rft_physics;
 mod rft_thesis;
+mod setup;
 mod swimmer_mesh;

@@ -7,7 +7,7 @@
 //!
 //! - **Channel**: the cylinder `y^2 + (z - offset)^2 < R^2`, `|x - x_mid| < L/2`, centred on the
 //!   swimmer's mid-length `x_mid`; the swimmer axis is the x axis, displaced by `offset` towards
-//!   -z from the channel axis (DESIGN.md section 3: the channel spans `z` from `offset - R` to
+//!   -z from the channel axis (the channel spans `z` from `offset - R` to
 //!   `offset + R`, i.e. -1.4 to 2.2 in the thesis' off-center set).
 //! - **Body**: cylinder `0 <= x <= c`, radius `a`, and a hemisphere of radius `a` centred at
 //!   `(c, 0, 0)` (or a flat front face).
@@ -42,6 +42,8 @@ pub struct SwimmerDomain {
     pub channel_length: f64,
     /// Swimmer axis offset from the channel axis (towards -z).
     pub offset: f64,
+    /// The swimmer's mid-length from the channel's middle, towards +x (0: centred).
+    pub axial: f64,
     /// Body radius.
     pub body_radius: f64,
     /// Length of the body's cylindrical part.
@@ -71,8 +73,8 @@ pub struct SwimmerDomain {
 /// taper: the mesher's offset tube around the tail must stay inside the centre line's curvature
 /// radius, which is smallest on the root ramp (0.11 for the D tails). The tube meets the rear
 /// face at a right angle (the centre line leaves the face along the axis), a crease the carving
-/// resolves with the plane's own function on the tail's side (`carving::PlaneSide`). (Until
-/// 2026-12-17 a conical collar joined it to the face, because the carving chamfered that crease;
+/// resolves with the plane's own function on the tail's side (`carving::PlaneSide`). (An earlier
+/// version's conical collar joined it to the face, because the carving chamfered that crease;
 /// a tangent fillet was tried too: where it meets the face its surface contains the rays, and the
 /// prisms swept there are flat.)
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,9 +107,9 @@ impl SwimmerDomain {
         self.cylinder_length + if self.hemisphere { self.body_radius } else { 0.0 }
     }
 
-    /// The x of the swimmer's mid-length (the channel is centred there).
+    /// The x of the channel's middle: the swimmer's mid-length, less its `axial` place.
     pub fn mid_x(&self) -> f64 {
-        0.5 * (self.body_length() - self.helix.length())
+        0.5 * (self.body_length() - self.helix.length()) - self.axial
     }
 
     /// Signed distance to the channel wall and ends (negative inside the channel).
@@ -375,6 +377,7 @@ pub(crate) mod tests {
             channel_radius: 1.8,
             channel_length: 50.0,
             offset: 0.0,
+            axial: 0.0,
             body_radius: 0.79,
             cylinder_length: 3.21,
             hemisphere: true,

@@ -19,7 +19,7 @@
 //! [`refill_interior`] strips the interior by edge collapse ([`crate::quality::coarsening`]), refines it
 //! again with [`refine`] to the mesh's own local edge length as it was, and improves the shapes
 //! by rounds of [`smooth_shapes`] and [`Kernel::shape_flips`]. Every boundary triangle stays as
-//! it is. Measured (docs/meshing.md, "The economy fill"): on the four standard meshes it refills
+//! it is. Measured (docs/methods/meshing.md, "The economy fill"): on the four standard meshes it refills
 //! (C6, D4, D6, D6*) 22-29 % fewer elements for U* +0.08..+0.17 %; on B3, which it does not
 //! refill by default, 32 % fewer for +0.26 %.
 
@@ -591,7 +591,7 @@ pub struct RefillStats {
 }
 
 /// Rounds of shape smoothing and flips after the refinement (B3's mean shape 0.584 -> 0.707
-/// with four; docs/meshing.md).
+/// with four; docs/methods/meshing.md).
 pub const SHAPE_ROUNDS: usize = 4;
 
 /// Refill the interior of `mesh` (a conforming mesh whose boundary faces are the faces of one

@@ -1,7 +1,7 @@
 //! The swimmer-in-channel mesh: a graded newest-vertex bisection background carved to the exact
 //! geometry, with curved P2 boundary elements — what every CFD number of helisim sits on.
 //!
-//! Pipeline (docs/meshing.md):
+//! Pipeline (docs/methods/meshing.md):
 //!
 //! 1. **Background.** The Kuhn triangulation of a grid of near-cubes (about `far` across) over
 //!    the channel's bounding box, with grid planes at the inlet, the outlet, the body's rear face
@@ -15,7 +15,7 @@
 //!    centroid; each boundary edge's mid-node is projected onto the surface (or the crease) that
 //!    both of its end vertices lie on.
 //!
-//! (The quality passes and the helical tube's shell follow, docs/meshing.md.) A helical tube's
+//! (The quality passes and the helical tube's shell follow, docs/methods/meshing.md.) A helical tube's
 //! mesh outside the 8-165 degree targets is made again on the background lattice moved across
 //! the channel by part of a cell ([`LATTICE_SHIFTS`]): where the tail crosses the lattice decides
 //! the few elements that the quality passes cannot mend.
@@ -52,7 +52,7 @@ pub struct MeshSizes {
     /// [`FAR_MARGIN`] channel radii from the swimmer the background cells grow along x, by
     /// [`FAR_GROWTH`] per cell, up to this many times their width (1 keeps them cubes, as the
     /// presets do: at 3, B3's Q* moves by -0.15 % and channel 2's U* by +0.2 %, an error the
-    /// far field's cubes do not have; docs/meshing.md).
+    /// far field's cubes do not have; docs/methods/meshing.md).
     pub far_aspect: f64,
     /// The layered anisotropic shell around the helical tube ([`crate::shell`]; `None`: the
     /// isotropic mesh reaches the filament). With a shell, `tail` and `root` are the sizes the
@@ -62,12 +62,12 @@ pub struct MeshSizes {
     /// The economy fill: with the shell, when the carved part's tetrahedra plus the shell's
     /// (three per prism) would exceed this many, the carved part's interior is refilled at its own
     /// sizes ([`crate::refill::refill_interior`]: 22-29 % fewer elements for U* +0.08..+0.17 %;
-    /// docs/meshing.md, "The economy fill"). `None`: never. The coarse and standard presets have
+    /// docs/methods/meshing.md, "The economy fill"). `None`: never. The coarse and standard presets have
     /// [`REFILL_ABOVE`], the fine preset (the convergence studies' finest level) none.
     pub refill_above: Option<usize>,
 }
 
-/// The presets' [`MeshSizes::refill_above`]: issue 3's "about 120k tetrahedra" for the standard
+/// The presets' [`MeshSizes::refill_above`]: the target of "about 120k tetrahedra" for the standard
 /// preset. Only the four experiment-set robots with the longest tails (C6, D4, D6, D6*) pass it
 /// at the standard preset, none at the coarse one.
 pub const REFILL_ABOVE: usize = 120_000;
@@ -87,7 +87,7 @@ pub const FAR_MARGIN: f64 = 3.0;
 /// degrees) it is made again on the lattice moved by the next shift, until one is within them;
 /// if none is, the best is kept. Where the tail crosses the lattice decides the few elements the
 /// quality passes cannot mend: off the axis 5 of the 88 phase meshes of the thesis robots missed
-/// at the standard preset and 4 at the coarse one (2026-12-18, docs/meshing.md "Other phases"),
+/// at the standard preset and 4 at the coarse one (docs/methods/meshing.md),
 /// on the unshifted lattice. A mesh within the targets on its first lattice is the one made
 /// before the retries existed.
 pub const LATTICE_SHIFTS: [f64; 4] = [0.0, 0.5, 0.25, 0.75];
@@ -115,7 +115,7 @@ pub const PRESET_RATIO: f64 = 1.5;
 /// the filament radius, `ln 2 / J` in `ln r`, shrinks by 2 and then by 1.5 from one preset to the
 /// next, as the element sizes do by 1.5: with the same layers at every preset the radial step
 /// never shrinks and the presets converge to a limit of their own (B3, one layer at every preset:
-/// U* 0.35 % above three layers' at the fine preset; docs/meshing.md, "Layers that refine with
+/// U* 0.35 % above three layers' at the fine preset; docs/methods/meshing.md, "Layers that refine with
 /// the preset"). The coarse preset keeps one layer: with two, its prisms are flat (their first
 /// layer 0.021 thick against edges of 0.19 along the filament) and 50 of the 55 case files have
 /// elements outside 8-165 degrees.
@@ -123,7 +123,7 @@ pub const SHELL_LAYERS: [usize; 3] = [1, 2, 3];
 
 /// Grading of the meshes without the shell: the straight cylinder (the ALE method's reference
 /// mesh), the sheared cylinder and the helical tube with `mesh.shell = false`. Their meshes were
-/// verified at 0.8 (docs/ale.md, docs/meshing.md), and the helical tube's grading of 1.0
+/// verified at 0.8 (docs/methods/ale.md, docs/methods/meshing.md), and the helical tube's grading of 1.0
 /// ([`MeshSizes::preset`]) was measured with the shell only.
 pub const ISOTROPIC_GRADING: f64 = 0.8;
 
@@ -149,16 +149,16 @@ impl MeshSizes {
     ///
     /// The grading is 1.0 with the shell: against 0.8 its two layers cost B3 and D3 9 % fewer
     /// elements (B3 94 747 against 103 722 tetrahedra) for +0.08 % in U*, and 4 case files
-    /// are above 120k tetrahedra instead of 9 (2026-12-18, docs/meshing.md "The grading of the
-    /// shelled mesh"). At 1.0 A4 off the axis kept a shell element of 7.24 degrees at the
+    /// are above 120k tetrahedra instead of 9 (docs/methods/meshing.md,
+    /// "Presets"). At 1.0 A4 off the axis kept a shell element of 7.24 degrees at the
     /// coarse preset on the first lattice; the lattice retry ([`LATTICE_SHIFTS`]) remakes it
     /// within the targets, and every case file and off-axis phase mesh is within them at both
     /// presets. The meshes without the shell keep [`ISOTROPIC_GRADING`].
     ///
     /// The standard tail size, 0.055, realises the same background level at the tail as 0.06,
     /// with which B3's U* is 0.75 % above its Richardson-extrapolated value (0.055: 2.17804e-2
-    /// against 0.06's 2.17910e-2; the old 0.065 was 1.7 % above; docs/validation.md, "Mesh
-    /// convergence"). The bisection background realises sizes in discrete steps: its longest
+    /// against 0.06's 2.17910e-2; the old 0.065 was 1.7 % above; docs/verification.md, "The
+    /// swimmer's mesh convergence"). The bisection background realises sizes in discrete steps: its longest
     /// edges at the tail surface are 0.072, 0.051 and 0.036 at the coarse, standard and fine tail
     /// sizes, one step of `sqrt 2` apart, where 0.065 gave 0.0625, almost the coarse level. 0.055
     /// rather than 0.06: at 0.058-0.062 C1 and B4 off the axis keep elements of 7.4-7.6 and
@@ -169,7 +169,7 @@ impl MeshSizes {
 
     /// Sizes of a preset for a tail form: the straight cylinder (the ALE method's reference
     /// mesh) keeps the standard tail size 0.065 with which the ALE method was verified
-    /// (docs/ale.md); at the helical tube's 0.055-0.062 its flat tip's rim, a crease, is carved
+    /// (docs/methods/ale.md); at the helical tube's 0.055-0.062 its flat tip's rim, a crease, is carved
     /// into elements of 3.5 degrees.
     pub fn preset_for(p: Preset, tail: TailShape) -> Self {
         match tail {
@@ -268,7 +268,7 @@ pub struct MeshReport {
     pub seconds: f64,
 }
 
-/// Issue 3's bounds on the geometry errors: fluid volume, tail area, body area (relative).
+/// The mesher's bounds on the geometry errors: fluid volume, tail area, body area (relative).
 pub const GEOMETRY_TARGETS: [(&str, f64); 3] = [("volume", 3e-3), ("tail area", 5e-3), ("body area", 3e-3)];
 
 impl MeshReport {
@@ -277,9 +277,9 @@ impl MeshReport {
         [self.volume, self.tail_area, self.body_area].map(|(m, e)| (m - e) / e)
     }
 
-    /// Issue 3's targets this mesh misses, one line each: dihedral angles within
+    /// The mesher's targets this mesh misses, one line each: dihedral angles within
     /// [`crate::quality::flips::MIN_DIHEDRAL`]..[`crate::quality::flips::MAX_DIHEDRAL`] degrees, and the errors of
-    /// [`GEOMETRY_TARGETS`]. The presets meet them on every thesis robot (docs/meshing.md);
+    /// [`GEOMETRY_TARGETS`]. The presets meet them on every thesis robot (docs/methods/meshing.md);
     /// explicit sizes need not (A2 with `mesh.shell_size = 1.3`: tail area +6.9e-3).
     pub fn target_misses(&self) -> Vec<String> {
         target_misses(&self.quality, self.errors())
@@ -614,7 +614,7 @@ pub fn swimmer_mesh(d: &SwimmerDomain, sizes: &MeshSizes) -> Result<(TetMesh, Me
     let shifts: &[f64] = if d.tail == TailShape::Helical { &LATTICE_SHIFTS } else { &LATTICE_SHIFTS[..1] };
     // A refilled mesh outside them is first remade without the refill on the same lattice. The
     // economy fill's shapes next to the offset tube can leave the shell's prisms worse (D6 with a
-    // shell of ratio 3: 5.96 degrees refilled, 10.00 without; docs/meshing.md, "The economy
+    // shell of ratio 3: 5.96 degrees refilled, 10.00 without; docs/methods/meshing.md, "The economy
     // fill"), and the angles come before the count.
     let unrefilled = MeshSizes { refill_above: None, ..*sizes };
     let mut best: Option<(f64, f64, MeshQuality, TetMesh, CarvedParts, Option<ShellStats>)> = None;
@@ -785,7 +785,7 @@ fn carved_mesh(
     // cylinder carves it into rows of wide chords (B3 off the axis: tail area +1.3 %, against
     // -0.19 % with these planes). The helical tube, which winds through the lattice anyway, keeps
     // the planes of the channel: centred ones cost it 1-5 % more elements for changes within the
-    // remeshing noise (docs/meshing.md).
+    // remeshing noise (docs/methods/meshing.md).
     let zs = if d.offset != 0.0 && d.tail == TailShape::Straight {
         centred_planes(d.offset - rc, d.offset + rc, ys[1] - ys[0])
     } else {
@@ -825,7 +825,7 @@ fn carved_mesh(
                 // The shell's thickness relative to its thickness beyond the root taper: the
                 // prisms keep their proportions where the taper thins the shell (the D tails' is
                 // 0.017 thick at the root; at the root's 0.055 its prisms split into elements of
-                // 4.7-6.6 degrees, D2 and D3 9.1 and 9.9 with the scaling; docs/meshing.md).
+                // 4.7-6.6 degrees, D2 and D3 9.1 and 9.9 with the scaling; docs/methods/meshing.md).
                 let thinning = d
                     .root_taper
                     .map_or(1.0, |t| (d.tail_radius_at(s) - t.inner_radius) / (d.filament_radius - t.inner_radius));
@@ -982,7 +982,7 @@ fn carved_mesh(
     // the angles against the 8..165 degree target so that a move cannot buy a small-angle gain
     // with a large angle beyond the bound (the symmetric measure above gets more elements
     // curved validly: measured on B3's sheared tail, -0.42 % tail area error against -0.73 %
-    // with the bound measure throughout, before the smoothing ran in parallel; docs/meshing.md).
+    // with the bound measure throughout, before the smoothing ran in parallel; docs/methods/meshing.md).
     let flips = rejoin_and_settle(&mut mesh, 6, &mut smoothing, debug.then_some(t0));
     if debug {
         log::debug!("flipped: {flips:?} {:.2} s", t0.elapsed().as_secs_f64());
@@ -1039,7 +1039,7 @@ const INVERTED_RATIO: f64 = 0.05;
 /// Ratio an element pulled towards its chords must reach: `16 / 50 = 0.32`, where its Jacobian
 /// term (`50 J`) of the quality score no longer holds it below the smoothing's target. Pulled
 /// only to 0.1, the elements were the mesh's worst, and the smoothing and flips after the first
-/// pull traded angles for them (C3 and B6 at the standard preset: 166 degrees; docs/meshing.md,
+/// pull traded angles for them (C3 and B6 at the standard preset: 166 degrees; docs/methods/meshing.md,
 /// "Pulled by bisection").
 const PULLED_RATIO: f64 = SMOOTHING_TARGET / crate::quality::smoothing::JACOBIAN_WEIGHT;
 /// Bisections of the pull factor: the last step is `1/256` of the way to the chord.
@@ -1051,13 +1051,13 @@ const PULL_BISECTIONS: usize = 8;
 /// element's ratio at least [`PULLED_RATIO`] (`f = 0`, the chords, if none); repeated, as a
 /// shared node moved can push a neighbour below. Returns the number of mid-nodes moved.
 ///
-/// Why a bisection (fourteenth session; until then `f = 1/2, 1/4, ...` and the first that
-/// passed): the ratio climbs steeply as the nodes leave `f = 1`, so the halving overshot. The
+/// Why a bisection (and not `f = 1/2, 1/4, ...` and the first that
+/// passes): the ratio climbs steeply as the nodes leave `f = 1`, so the halving overshot. The
 /// elements of A2's coarse mesh off the axis reached ratios of 0.19-1.0 at `f = 1/2`, and their
-/// pulls cost 2.8e-3 of the tail area (-2.3e-3 before them, -5.1e-3 after, over issue 3's 5e-3);
+/// pulls cost 2.8e-3 of the tail area (-2.3e-3 before them, -5.1e-3 after, over the target of 5e-3);
 /// with the bisection they cost 2.2e-3 (-4.5e-3 after).
 ///
-/// Why not straight onto the chord at once (until the eighth session): a boundary edge is shared
+/// Why not straight onto the chord at once: a boundary edge is shared
 /// by two boundary faces, and putting it on its chord for one element leaves the neighbouring
 /// face with one straight edge beside curved ones. On a thin surface triangle whose curved edges
 /// sag by more than its height, that face folds: the normal of its P2 map turns almost into the

@@ -1,6 +1,6 @@
 //! The thesis' CFD method: transient Navier–Stokes on a mesh deformed by a prescribed motion
 //! (arbitrary Lagrangian–Eulerian), with the swimmer's 2-DOF rigid-body motion solved
-//! implicitly with the flow (`docs/ale.md`).
+//! implicitly with the flow (`docs/methods/ale.md`).
 //!
 //! - [`motion`]: the thesis' mesh motion (accordion, tail envelope, travelling wave) and a rigid
 //!   rotation mode;

@@ -1,7 +1,7 @@
 //! The thesis' robots with the ALE method: the reference mesh, the mesh motion, the swimmer's
 //! inertia and the time loop with its per-step samples and revolution statistics.
 //!
-//! Non-dimensional units (DESIGN.md section 2): length `D`, time `1/f` (the tail turns once per
+//! Non-dimensional units (docs/methods/ale.md): length `D`, time `1/f` (the tail turns once per
 //! unit), density `rho`; so `rho* = 1` and `mu* = 1/Re = mu / (rho D^2 f)`. The time step is
 //! `1 / ale.steps_per_revolution`.
 //!
@@ -91,7 +91,7 @@ pub fn mesh_motion(case: &Case, d: &SwimmerDomain) -> MeshMotion {
 
 /// Root size over the length of the amplitude ramp: half of it still inverted elements at the
 /// root of B3 (coarse preset), a quarter did not, an eighth also clears B2 and B4 off the axis
-/// (docs/ale.md section 1).
+/// (docs/methods/ale.md section 1).
 const ROOT_SIZE_PER_RAMP: f64 = 0.125;
 
 /// The mesh sizes of the reference mesh: the case's preset, with the tail's root refined to

@@ -31,6 +31,12 @@ use crate::record::RunRecord;
 /// The thesis' CFD sets, the benchmark's default.
 pub const CFD_SETS: [CaseSet; 3] = [CaseSet::Channel1Center, CaseSet::Channel1Offcenter, CaseSet::Channel2Center];
 
+/// Tail phases of the off-centre cases unless `--phases` says otherwise: the phase dependence is
+/// smooth and periodic, so equally spaced phases converge spectrally; B3 off the axis at the
+/// coarse preset, 4 phases against 8: 0.02 % in U*, 0.003 % in Omega*, 0.01 % in Q*
+/// (docs/verification.md, "The phase average").
+pub const DEFAULT_PHASES: u32 = 4;
+
 /// Slurm settings.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Slurm {
@@ -91,6 +97,10 @@ pub fn select(sets: &[String], names: &[String], overrides: &[(String, String)])
     };
     let all = crate::catalogue::thesis_cases().map_err(|e| Error::Compute(e.to_string()))?;
     let in_sets: Vec<Case> = all.into_iter().filter(|c| wanted.contains(&c.case.set)).collect();
+    let mut overrides = overrides.to_vec();
+    if !overrides.iter().any(|(k, _)| k == "solver.phases") {
+        overrides.insert(0, ("solver.phases".into(), DEFAULT_PHASES.to_string()));
+    }
     for n in names {
         if !in_sets.iter().any(|c| c.case.name == *n) {
             let mut have: Vec<&str> = in_sets.iter().map(|c| c.case.name.as_str()).collect();
@@ -102,7 +112,7 @@ pub fn select(sets: &[String], names: &[String], overrides: &[(String, String)])
     for mut case in in_sets.into_iter().filter(|c| names.is_empty() || names.contains(&c.case.name)) {
         let source = PathBuf::from(format!("cases/{}/{}", case.case.set.as_str(), crate::catalogue::file_name(&case)));
         let origin = format!("{} with command-line overrides", source.display());
-        for (k, v) in overrides {
+        for (k, v) in &overrides {
             case = case.with_field(k, v, &origin)?;
         }
         case.validate_for(Uses::RUN.or(Uses::MESH)).map_err(|e| e.with_path(&origin))?;
@@ -214,14 +224,31 @@ pub fn benchmark(opts: &BenchmarkOptions, out: &Path) -> Result<BenchmarkOutcome
     }
     let rep = crate::compare::report("helisim benchmark", &sources);
     crate::output::write_atomic(&out.join("comparison.csv"), &rep.csv)?;
+    // The plots of each data set apart (the thesis' figures are per channel): a set's results,
+    // and the reference tables that apply to it.
     let mut plots_md = String::new();
     let mut plots_html = String::new();
-    for p in &rep.plots {
-        let svg = p.chart.svg().map_err(Error::Compute)?;
-        crate::output::write_atomic(&out.join("plots").join(format!("{}.svg", p.name)), svg.as_bytes())?;
-        p.chart.write_png(&out.join("plots").join(format!("{}.png", p.name))).map_err(Error::Compute)?;
-        let _ = writeln!(plots_md, "![{0}](plots/{0}.svg)\n", p.name);
-        let _ = writeln!(plots_html, "<figure>{svg}<figcaption>{}</figcaption></figure>", p.name);
+    let mut sets: Vec<String> = Vec::new();
+    for s in &sources {
+        for (_, p) in &s.points {
+            if !p.set.is_empty() && !sets.contains(&p.set) {
+                sets.push(p.set.clone());
+            }
+        }
+    }
+    for set in &sets {
+        let part: Vec<crate::compare::Source> = sources.iter().filter_map(|s| s.restricted_to(set)).collect();
+        let per_set = crate::compare::report(set, &part);
+        let _ = writeln!(plots_md, "### {set}\n");
+        let _ = writeln!(plots_html, "<h3>{set}</h3>");
+        for p in &per_set.plots {
+            let svg = p.chart.svg().map_err(Error::Compute)?;
+            let dir = out.join("plots").join(set);
+            crate::output::write_atomic(&dir.join(format!("{}.svg", p.name)), svg.as_bytes())?;
+            p.chart.write_png(&dir.join(format!("{}.png", p.name))).map_err(Error::Compute)?;
+            let _ = writeln!(plots_md, "![{set}: {0}](plots/{set}/{0}.png)\n", p.name);
+            let _ = writeln!(plots_html, "<figure>{svg}<figcaption>{set}: {}</figcaption></figure>", p.name);
+        }
     }
     let provenance = provenance(&cases, opts, &records);
     let gaps = gap_summary(&rep.rows);
@@ -280,7 +307,12 @@ pub fn gap_summary(rows: &[crate::compare::ComparisonRow]) -> String {
             continue;
         }
         groups
-            .entry((r.model.clone(), r.reference.clone(), r.set.clone(), r.quantity.clone()))
+            .entry((
+                r.model.clone(),
+                format!("{} (`{}`)", r.reference_series, r.reference),
+                r.set.clone(),
+                r.quantity.clone(),
+            ))
             .or_default()
             .push(r.rel_diff_pct);
     }
@@ -292,7 +324,7 @@ pub fn gap_summary(rows: &[crate::compare::ComparisonRow]) -> String {
         let median = if v.len() % 2 == 1 { v[v.len() / 2] } else { 0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2]) };
         let _ = writeln!(
             s,
-            "| {model} | `{reference}` | {set} | {q} | {} | {median:+.1} % | {:+.1} .. {:+.1} % |",
+            "| {model} | {reference} | {set} | {q} | {} | {median:+.1} % | {:+.1} .. {:+.1} % |",
             v.len(),
             v[0],
             v[v.len() - 1]

@@ -126,7 +126,7 @@ pub fn run(case: &Case, out: &Path, opts: &RunOptions) -> Result<RunOutcome> {
             TailModel::TravellingWave => TailMotion::TravellingWave(&d.helix),
             TailModel::RigidHelix => TailMotion::RigidRotation,
         };
-        let fs = crate::swimming::free_swimming_with(&built.mesh, chi, motion)
+        let fs = crate::swimming::free_swimming_in(&built.mesh, chi, motion, crate::swimming::Setup::of_case(&c))
             .map_err(|e| Error::Compute(format!("{}: solver: {e}", case.case.name)))?;
         log::info!(
             "{tag}      U* = {:.5e}, Omega* = {:.5}, Q* = {:.4e} ({:.1} s factorisation, {:.1} s solves, largest residual {:.1e})",

@@ -63,7 +63,7 @@ pub const RULES: &[Rule] = &[
         check: tail_turns_clear,
     },
     Rule {
-        text: "the swimmer fits in the channel: `channel.length > body length + tail.length`",
+        text: "the swimmer fits in the channel: `channel.length > body length + tail length + 2 |placement.axial|`",
         uses: Uses::CFD,
         check: swimmer_in_channel,
     },
@@ -103,6 +103,12 @@ pub const RULES: &[Rule] = &[
                channel.radius - placement.offset`, and `ale.tip_box` shorter than the channel behind the tail",
         uses: Uses::ALE,
         check: ale_geometry,
+    },
+    Rule {
+        text: "the ALE solver has open channel ends and the tail at the lab-frame rate: `channel.ends = \"open\"`, \
+               `solver.tail_rate = \"lab\"`",
+        uses: Uses::ALE,
+        check: ale_setup,
     },
     Rule {
         text: "the ALE Reynolds number `Re = fluid.density fluid.frequency D^2 / fluid.viscosity` at most 2",
@@ -217,12 +223,15 @@ fn tail_turns_clear(c: &Case, _: Uses) -> Result<(), CaseError> {
 }
 
 fn swimmer_in_channel(c: &Case, _: Uses) -> Result<(), CaseError> {
-    let length = c.tail.length + c.body.total_length();
+    let length = c.tail.apparent_length() + c.body.total_length() + c.placement.axial.abs() * 2.0;
     if length >= c.channel.length {
         return Err(CaseError::range(
             "channel.length",
             fmt_num(c.channel.length),
-            format!("> body length + tail length = {} (the swimmer must fit in the channel)", fmt_num(length)),
+            format!(
+                "> body length + tail length + 2 |placement.axial| = {} (the swimmer must fit in the channel)",
+                fmt_num(length)
+            ),
         ));
     }
     Ok(())
@@ -378,12 +387,30 @@ fn ale_geometry(c: &Case, _: Uses) -> Result<(), CaseError> {
         ));
     }
     let nose = if c.body.nose == Nose::Hemisphere { c.body.radius } else { 0.0 };
-    let behind = 0.5 * c.channel.length - 0.5 * (c.body.cylinder_length + nose + c.tail.length);
+    let behind = 0.5 * c.channel.length - 0.5 * (c.body.cylinder_length + nose + c.tail.apparent_length());
     if ale.tip_box >= behind {
         return Err(CaseError::range(
             "ale.tip_box",
             fmt_num(ale.tip_box),
             format!("> 0 and < {behind:.3} (the channel behind the tail)"),
+        ));
+    }
+    Ok(())
+}
+
+fn ale_setup(c: &Case, _: Uses) -> Result<(), CaseError> {
+    if c.channel.ends != super::Ends::Open {
+        return Err(CaseError::range(
+            "channel.ends",
+            "\"closed\"",
+            "\"open\" for `helisim ale` (its solver keeps open ends)",
+        ));
+    }
+    if c.solver.tail_rate != super::TailRate::Lab {
+        return Err(CaseError::range(
+            "solver.tail_rate",
+            "\"relative\"",
+            "\"lab\" for `helisim ale` (its mesh motion turns the tail at the lab rate)",
         ));
     }
     Ok(())

@@ -1,9 +1,9 @@
 //! Case files: one TOML file describes one run (fluid, channel, body, tail, placement, and the
 //! settings of each model).
 //!
-//! Lengths are non-dimensional in the length unit `fluid.length_unit` (DESIGN.md section 2:
+//! Lengths are non-dimensional in the length unit `fluid.length_unit` (the thesis'
 //! `D = 1 cm`); the fluid properties and the tail frequency are in SI. Every field, its default
-//! and its allowed range are listed in `docs/case-files.md`.
+//! and its allowed range are listed in `docs/reference/case-files.md`.
 //!
 //! Reading a case is two steps, both fallible with a [`CaseError`] that names the field, the
 //! value and the allowed range: [`Case::from_toml_str`] parses (unknown keys are rejected, so a
@@ -161,6 +161,18 @@ pub struct Channel {
     pub radius: f64,
     /// Length (length units).
     pub length: f64,
+    /// The channel's ends: open (traction-free) or closed by no-slip lids.
+    pub ends: Ends,
+}
+
+/// The ends of the channel (`channel.ends`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ends {
+    /// Traction-free: the swimmer pumps fluid through the channel.
+    Open,
+    /// No-slip lids: no net flow.
+    Closed,
 }
 
 /// Shape of the body's front end.
@@ -226,8 +238,10 @@ pub struct Tail {
     pub amplitude: f64,
     /// Wavelength (pitch) `lambda` (length units).
     pub wavelength: f64,
-    /// Apparent (axial) length (length units).
+    /// Length (length units): apparent (axial) or along the centre line, as `length_is` says.
     pub length: f64,
+    /// How `length` is measured.
+    pub length_is: LengthIs,
     /// Filament radius (length units).
     pub filament_radius: f64,
     /// Amplitude envelope.
@@ -244,10 +258,52 @@ pub struct Tail {
     pub phase_deg: f64,
 }
 
+/// How the tail's length is measured (`tail.length_is`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LengthIs {
+    /// Along the axis (the thesis' "apparent length").
+    Apparent,
+    /// Along the centre line (the wire's length).
+    Arc,
+}
+
 impl Tail {
+    /// The apparent (axial) length of the tail: `length`, or with `length_is = "arc"` the axial
+    /// length whose centre line is `length` long (by bisection; the envelope's default rate
+    /// follows the apparent length, as the thesis' `C = 100 / L`).
+    pub fn apparent_length(&self) -> f64 {
+        if self.length_is == LengthIs::Apparent {
+            return self.length;
+        }
+        let arc = |l: f64| {
+            let mut t = self.clone();
+            t.length = l;
+            t.length_is = LengthIs::Apparent;
+            let h = t.helix();
+            let panels = 400;
+            (0..panels)
+                .map(|k| {
+                    let (a, b) = (l * k as f64 / panels as f64, l * (k + 1) as f64 / panels as f64);
+                    meshing::quadrature::gauss_legendre(a, b, 4, |s| h.derivative(s).norm())
+                })
+                .sum::<f64>()
+        };
+        let (mut lo, mut hi) = (0.0, self.length);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if arc(mid) < self.length {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// The exponential envelope constant `C` in use.
     pub fn envelope_rate(&self) -> f64 {
-        self.envelope_rate.unwrap_or(100.0 / self.length)
+        self.envelope_rate.unwrap_or(100.0 / self.apparent_length())
     }
     /// The Gaussian ramp length `s0` in use.
     pub fn envelope_width(&self) -> f64 {
@@ -264,8 +320,15 @@ impl Tail {
             HandednessKind::Left => meshing::Handedness::Left,
             HandednessKind::Right => meshing::Handedness::Right,
         };
-        meshing::Helix::new(self.amplitude, self.wavelength, self.length, envelope, hand, self.phase_deg.to_radians())
-            .expect("validated by Case::validate")
+        meshing::Helix::new(
+            self.amplitude,
+            self.wavelength,
+            self.apparent_length(),
+            envelope,
+            hand,
+            self.phase_deg.to_radians(),
+        )
+        .expect("validated by Case::validate")
     }
 }
 
@@ -275,13 +338,16 @@ impl Tail {
 pub struct Placement {
     /// Distance of the swimmer axis from the channel axis, towards -z (length units).
     pub offset: f64,
+    /// Distance of the swimmer's mid-length from the channel's middle, towards the outlet ahead
+    /// of the nose (length units).
+    pub axial: f64,
 }
 
 /// Which RFT model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RftVariant {
-    /// The thesis' model as it was computed (see docs/rft.md).
+    /// The thesis' model as it was computed (see docs/methods/rft.md).
     Thesis,
     /// The physically consistent model.
     Corrected,
@@ -456,7 +522,7 @@ pub struct MeshSettings {
 pub const REFILL_ABOVE_RANGE: (usize, usize) = (10_000, 10_000_000);
 
 /// Allowed range of `mesh.shell_ratio` (3 with 2 layers and 2 with one layer, the default, are
-/// measured, docs/meshing.md, "The tail shell"). Below
+/// measured, docs/methods/meshing.md, "The tail shell"). Below
 /// 2 the shell saves little (B6, lowered to 2.04 by its turns: 143k -> 138k tetrahedra); beyond
 /// 3.5 the mesher would lower the ratio for most thesis tails anyway (`rho kappa <= 0.6`; B3 at
 /// 4 reaches 0.65).
@@ -465,7 +531,7 @@ pub const SHELL_RATIO_RANGE: (f64, f64) = (2.0, 3.5);
 pub const SHELL_LAYERS_RANGE: (usize, usize) = (1, 6);
 /// Allowed range of `mesh.shell_size` (with ratio 3, 1 and 1.15 are measured, and at 1.3 the
 /// standard D6 shell has elements of 4.55 degrees; with ratio 2 and one layer, 1 to 1.3,
-/// docs/meshing.md). Narrowed further by the tail size: `shell_size h_tail` at most
+/// docs/methods/meshing.md). Narrowed further by the tail size: `shell_size h_tail` at most
 /// [`meshing::shell::MAX_SIZE_OVER_RADIUS`] filament radii (1.21 at the coarse preset).
 pub const SHELL_SIZE_RANGE: (f64, f64) = (0.8, 1.3);
 
@@ -558,6 +624,19 @@ pub struct SolverSettings {
     pub tail_model: TailModel,
     /// Tail phases per revolution for off-center cases.
     pub phases: u32,
+    /// What `fluid.frequency` prescribes: the tail's rotation in the lab frame, or relative to the
+    /// body (the motor's).
+    pub tail_rate: TailRate,
+}
+
+/// The frame of the prescribed tail rate (`solver.tail_rate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TailRate {
+    /// The tail turns at `2 pi f` in the lab frame (what the experiments measured).
+    Lab,
+    /// The tail turns at `2 pi f` relative to the body (what the motor imposes).
+    Relative,
 }
 impl Default for SolverSettings {
     fn default() -> Self {

@@ -170,9 +170,12 @@ pub struct AxialSwimming {
     pub u: f64,
     /// Body rate about x (lab frame, the sign of the tail's rate opposite).
     pub body_rate: f64,
-    /// The loads of the unit problems: translation, body rotation, tail rotation (x force and
+    /// The loads of the unit problems: translation, body rotation (the body alone with the tail
+    /// at the lab rate; the whole swimmer with the relative rate), tail rotation (x force and
     /// torque on body and tail).
     pub unit: [PartLoads; 3],
+    /// The tail's rate was relative to the body ([`Resistance::axial_swimming_relative`]).
+    pub relative: bool,
 }
 
 impl Resistance {
@@ -255,7 +258,38 @@ impl Resistance {
         if det == 0.0 || !det.is_finite() {
             return None;
         }
-        Some(AxialSwimming { u: (e * tb - fb * f) / det, body_rate: (fa * f - ta * e) / det, unit: [a, b, c] })
+        Some(AxialSwimming {
+            u: (e * tb - fb * f) / det,
+            body_rate: (fa * f - ta * e) / det,
+            unit: [a, b, c],
+            relative: false,
+        })
+    }
+
+    /// The 2-DOF balance with the tail turning at `tail_rate` relative to the body (the motor's
+    /// rate): the whole swimmer turns at `W_b` and the tail on top of it,
+    ///
+    /// ```text
+    /// [F_a F_B; T_a T_B] [U; W_b] = -w_rel [F_c; T_c]
+    /// ```
+    ///
+    /// with `B` the whole swimmer turning about x. Needs columns 0 and 3.
+    pub fn axial_swimming_relative(&self, tail_rate: f64) -> Option<AxialSwimming> {
+        let a = self.rigid[0]?;
+        let b = self.rigid[3]?;
+        let c = self.coupling;
+        let (fa, fb, ta, tb) = (a.total()[0], b.total()[0], a.total()[3], b.total()[3]);
+        let (e, f) = (-tail_rate * c.total()[0], -tail_rate * c.total()[3]);
+        let det = fa * tb - fb * ta;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        Some(AxialSwimming {
+            u: (e * tb - fb * f) / det,
+            body_rate: (fa * f - ta * e) / det,
+            unit: [a, b, c],
+            relative: true,
+        })
     }
 
     /// The weights of the unit solutions ([`Self::solutions`]) that superpose to the swimming
@@ -266,7 +300,12 @@ impl Resistance {
         let k0 = solved.iter().position(|&j| j == 0).expect("column 0 solved");
         w[k0] = s.u;
         let nc = solved.len();
-        if self.body_rotation.is_some() {
+        if s.relative {
+            // The whole swimmer turning at W_b and the tail relative at w.
+            let k3 = solved.iter().position(|&j| j == 3).expect("column 3 solved");
+            w[k3] = s.body_rate;
+            w[nc] = tail_rate;
+        } else if self.body_rotation.is_some() {
             w[nc] = tail_rate;
             w[nc + 1] = s.body_rate;
         } else {

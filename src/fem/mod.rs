@@ -1,5 +1,5 @@
 //! The finite-element core: Taylor–Hood (P2 velocity / P1 pressure) Stokes flow on curved
-//! isoparametric tetrahedra (`docs/fem.md`).
+//! isoparametric tetrahedra (`docs/methods/fem.md`).
 //!
 //! - [`taylor_hood`]: the degrees of freedom;
 //! - [`element`]: element matrices of the viscous and divergence blocks;

@@ -16,10 +16,10 @@
 //! with both ends on the separator joins it. Each node's DOFs stay together (three velocity
 //! components, then the pressure for a vertex).
 //!
-//! Against METIS on the graph of all nodes (up to the seventh session; B3 standard, 25 256
+//! Against METIS on the graph of all nodes (B3 standard, 25 256
 //! vertices against 179 361 nodes) the vertex graph takes 0.3 s instead of 2.8 s, the factor has
 //! 346 M entries instead of 340 M, and the single-precision factor's refinement needs 2 steps
-//! instead of 5 (docs/performance.md, "Ordering the vertex graph").
+//! instead of 5 (docs/performance.md, "Ordering").
 
 use meshing::TetMesh;
 

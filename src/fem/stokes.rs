@@ -2,7 +2,7 @@
 //! post-processing swimmers need: forces and torques on marked boundaries (from the variational
 //! reaction and from the traction integral) and flow rates.
 //!
-//! Weak form (symmetric-gradient viscous term, `docs/fem.md`): find `u = g` on the Dirichlet
+//! Weak form (symmetric-gradient viscous term, `docs/methods/fem.md`): find `u = g` on the Dirichlet
 //! boundary and `p` such that for all test functions `v` vanishing there and all `q`
 //!
 //! ```text

@@ -52,6 +52,9 @@ pub enum Model {
     Experiment,
     /// Any other series: the `k`-th colour of a palette.
     Palette(u8),
+    /// The `k`-th of several helisim series in one chart (blues, purples, teals, oranges: never a
+    /// reference's red, black, green or brown).
+    HelisimSeries(u8),
 }
 
 impl Model {
@@ -73,6 +76,16 @@ impl Model {
                 RGBColor(140, 86, 75),
                 RGBColor(227, 119, 194),
                 RGBColor(23, 190, 207),
+            ][k as usize % 8],
+            Model::HelisimSeries(k) => [
+                RGBColor(31, 119, 180),
+                RGBColor(148, 103, 189),
+                RGBColor(23, 190, 207),
+                RGBColor(255, 127, 14),
+                RGBColor(227, 119, 194),
+                RGBColor(188, 189, 34),
+                RGBColor(100, 149, 237),
+                RGBColor(106, 61, 154),
             ][k as usize % 8],
         }
     }
@@ -182,10 +195,12 @@ fn range_of(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
-fn fmt_tick(v: f64) -> String {
+/// A tick label; `scale` is the axis' largest magnitude, which decides one format for all its
+/// ticks (exponent notation below 0.01 and from 1e4, decimals otherwise).
+fn fmt_tick(v: f64, scale: f64) -> String {
     if v == 0.0 {
         "0".into()
-    } else if v.abs() >= 1e-3 && v.abs() < 1e4 {
+    } else if (1e-2..1e4).contains(&scale) {
         let s = format!("{v:.4}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
@@ -236,6 +251,8 @@ impl Chart {
             .flat_map(|s| s.points.iter().flat_map(|&(_, y, e)| [Some(y), e.map(|x| x.0), e.map(|x| x.1)]).flatten());
         let (y0, y1) = range_of(ys, self.y_log);
         let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let y_scale = y0.abs().max(y1.abs());
+        let x_scale = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0.abs())).fold(0.0, f64::max);
         let ylog = (y0..y1).log_scale().with_key_points(log_ticks(y0, y1));
         match &self.x_axis {
             XAxis::Categories(names) => {
@@ -254,26 +271,26 @@ impl Chart {
                 let shift = |k: usize| if m > 1.0 { (k as f64 / (m - 1.0) - 0.5) * 0.5 } else { 0.0 };
                 let ticks = Some(names.len().max(1));
                 if self.y_log {
-                    self.draw_on(&plot, -0.6..n - 0.4, ylog, &fmt, ticks, &shift)?;
+                    self.draw_on(&plot, -0.6..n - 0.4, ylog, &fmt, ticks, &shift, y_scale)?;
                 } else {
-                    self.draw_on(&plot, -0.6..n - 0.4, y0..y1, &fmt, ticks, &shift)?;
+                    self.draw_on(&plot, -0.6..n - 0.4, y0..y1, &fmt, ticks, &shift, y_scale)?;
                 }
             }
             XAxis::Linear => {
                 let (x0, x1) = range_of(xs, false);
                 if self.y_log {
-                    self.draw_on(&plot, x0..x1, ylog, &|x| fmt_tick(*x), None, &|_| 0.0)?;
+                    self.draw_on(&plot, x0..x1, ylog, &|x| fmt_tick(*x, x_scale), None, &|_| 0.0, y_scale)?;
                 } else {
-                    self.draw_on(&plot, x0..x1, y0..y1, &|x| fmt_tick(*x), None, &|_| 0.0)?;
+                    self.draw_on(&plot, x0..x1, y0..y1, &|x| fmt_tick(*x, x_scale), None, &|_| 0.0, y_scale)?;
                 }
             }
             XAxis::Log => {
                 let (x0, x1) = range_of(xs, true);
                 let xr = (x0..x1).log_scale().with_key_points(log_ticks(x0, x1));
                 if self.y_log {
-                    self.draw_on(&plot, xr, ylog, &|x| fmt_tick(*x), None, &|_| 0.0)?;
+                    self.draw_on(&plot, xr, ylog, &|x| fmt_tick(*x, x_scale), None, &|_| 0.0, y_scale)?;
                 } else {
-                    self.draw_on(&plot, xr, y0..y1, &|x| fmt_tick(*x), None, &|_| 0.0)?;
+                    self.draw_on(&plot, xr, y0..y1, &|x| fmt_tick(*x, x_scale), None, &|_| 0.0, y_scale)?;
                 }
             }
         }
@@ -289,6 +306,7 @@ impl Chart {
         x_fmt: &dyn Fn(&f64) -> String,
         x_ticks: Option<usize>,
         shift: &dyn Fn(usize) -> f64,
+        y_scale: f64,
     ) -> Result<(), Error>
     where
         DB: DrawingBackend,
@@ -305,13 +323,15 @@ impl Chart {
             .y_label_area_size(80)
             .build_cartesian_2d(x, y)
             .map_err(err)?;
+        let y_fmt = |y: &f64| fmt_tick(*y, y_scale);
         let mut mesh = chart.configure_mesh();
         mesh.x_label_formatter(x_fmt)
-            .y_label_formatter(&|y| fmt_tick(*y))
+            .y_label_formatter(&y_fmt)
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style(label_font.clone())
             .axis_desc_style(label_font);
+        mesh.light_line_style(RGBColor(242, 242, 242));
         if let Some(n) = x_ticks {
             mesh.x_labels(n).disable_x_mesh();
         }

@@ -8,7 +8,7 @@
 //! - [`trajectory`]: the lab-frame path by quaternion integration.
 //!
 //! The derivations, the reproduction of the thesis' tables and the differences between the
-//! variants are in `docs/rft.md`.
+//! variants are in `docs/methods/rft.md`.
 
 pub mod coefficients;
 pub mod resistance;

@@ -3,7 +3,7 @@
 //! Newest-vertex bisection realises a size field `h(x)` as "every longest edge below `h`", in
 //! discrete levels, and grades slowly (neighbours differ by few levels); the carving then cuts the
 //! elements at the surfaces into smaller pieces. So the carved mesh is finer than `h` asks nearly
-//! everywhere (docs/meshing.md, "What a Delaunay fill would save"). A *half-edge collapse* removes
+//! everywhere (docs/methods/meshing.md, "What a Delaunay fill would save"). A *half-edge collapse* removes
 //! a vertex `a` by moving it onto a neighbour `b`: the tetrahedra around the edge `ab` vanish, and
 //! every other tetrahedron of `a`'s star becomes the same tetrahedron with `b` in `a`'s place.
 //! That re-triangulates `a`'s star by coning its boundary faces (those without `b`) from `b`, a

@@ -52,7 +52,7 @@ const MAX_RING: usize = 8;
 /// A move must raise the worst score by at least this much.
 const GAIN: f64 = 1e-4;
 
-/// The dihedral-angle bounds of the mesher's target (docs/meshing.md).
+/// The dihedral-angle bounds of the mesher's target (docs/methods/meshing.md).
 pub const MIN_DIHEDRAL: f64 = 8.0;
 /// See [`MIN_DIHEDRAL`].
 pub const MAX_DIHEDRAL: f64 = 165.0;

@@ -386,7 +386,7 @@ pub struct SlidingSurface<'a> {
 ///
 /// Why: where every vertex of a poor element lies on the boundary, or its free vertices are
 /// pinned by their other elements, interior smoothing cannot reach it (the tail shell's flat
-/// triangles on the filament, docs/meshing.md).
+/// triangles on the filament, docs/methods/meshing.md).
 pub fn slide_on_surface(
     m: &mut TetMesh,
     surface: &SlidingSurface,

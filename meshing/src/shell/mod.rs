@@ -7,14 +7,14 @@
 //! number of edges *around* the filament and stretches the elements *along* it by the ratio of
 //! the radii.
 //!
-//! Status: **the helical tube's default** since 2026-12-18 ([`Shell::DEFAULT`]: out to twice the
+//! Status: **the helical tube's default** ([`Shell::DEFAULT`]: out to twice the
 //! filament radius, in 1, 2 and 3 layers at the coarse, standard and fine presets,
 //! [`crate::swimmer::SHELL_LAYERS`]; `mesh.shell = false` in a case file meshes isotropically).
 //! On all 55 case files it meets the 8-165 degree targets at the standard and coarse presets
 //! with every area within its target; at the standard preset it has 88k-162k tetrahedra
 //! (105k-204k isotropic) and puts 9 of the 55 above 120k. With one layer at every preset (the
 //! default for a day) it had 78k-138k, but the presets never refined its radial step, which
-//! biased U* by about +0.5 % at the standard preset (docs/meshing.md, "Layers that refine with
+//! biased U* by about +0.5 % at the standard preset (docs/methods/meshing.md, "Layers that refine with
 //! the preset"; the two-layer shell at ratio 3 and the measurements behind the shape: "The tail
 //! shell", "One thin layer", "The default mesh").
 //!
@@ -77,7 +77,7 @@ pub const BEND_FRACTION: f64 = 0.5;
 /// it, the radius is set to `B (1 + AXIS_CLEARANCE)` where the turns allow it, else to
 /// `B / (1 + AXIS_CLEARANCE)`. At `rho = B` the offset tube touches the
 /// swimmer's axis along every turn, where the background lattice's y and z planes meet (they run
-/// through the axis). Measured (2026-12-18, A6 centred, amplitude 0.1, ratio 2 with one layer):
+/// through the axis). Measured (A6 centred, amplitude 0.1, ratio 2 with one layer):
 /// there the shell keeps elements of 4.28 degrees at the coarse preset and at the standard one
 /// with `Shell::size` 1.2-1.3; at ratios 2.05 and 2.1 (`rho = 1.025 B, 1.05 B`), or with
 /// amplitudes 0.095 and 0.105 at ratio 2 (`rho = 1.05 B, B / 1.05`), 9.0-10.6 degrees.
@@ -92,11 +92,11 @@ pub struct Shell {
     pub layers: usize,
     /// The offset tube's tail size over `R h_tail`, `R` the radius ratio used (1: the default).
     /// At 1 the offset tube has more edges around than the isotropic mesh's filament at
-    /// `h_tail` (2026-12-17, standard preset: 11.5-13.0 against 10.6-11.2 on A6, B3, B6 centred
+    /// `h_tail` (standard preset: 11.5-13.0 against 10.6-11.2 on A6, B3, B6 centred
     /// and off the axis, C6, D3, D6; the cause is not isolated, the bisection's discrete sizes are
     /// a candidate); at 1.15, 10.5-11.9, and 2 instead of 6 of the 55 case files above 120k
     /// tetrahedra, but more elements outside the angle targets at the coarse preset
-    /// (docs/meshing.md, "The tail shell").
+    /// (docs/methods/meshing.md, "The tail shell").
     pub size: f64,
 }
 
@@ -108,7 +108,7 @@ impl Shell {
     ///
     /// Why two: the shell's radial step is the one size the presets did not refine while it had
     /// one layer at every preset, and it was the largest error of the standard mesh (B3: U* 0.48 %
-    /// lower with two layers, 0.03 % lower again with three; docs/meshing.md, "Layers that
+    /// lower with two layers, 0.03 % lower again with three; docs/methods/meshing.md, "Layers that
     /// refine with the preset"). One layer at ratio 2 is what the coarse preset needs for its
     /// angles ("One thin layer": all 55 case files within 8-165 degrees, 5 of 55 with two).
     pub const DEFAULT: Shell = Shell { ratio: 2.0, layers: 2, size: 1.15 };
@@ -128,7 +128,7 @@ pub const CURVATURE_SAMPLES: usize = 2000;
 pub const MIN_RATIO: f64 = 1.5;
 
 /// Largest element size of the offset tube over its radius, `S R h_tail / (R r) = S h_tail / r`
-/// (independent of the ratio). Measured (2026-12-18, all 55 case files, ratio 2 and 1 layer): at
+/// (independent of the ratio). Measured (all 55 case files, ratio 2 and 1 layer): at
 /// 1.9 (the coarse preset with [`Shell::size`] 1.15; ratio 3 as well) every mesh is valid; at
 /// 2.15 (coarse, 1.3) the offset tube's bisection level is 0.204, about 3 elements around it,
 /// and 12 of the 55 meshes fail with faces shared by three tetrahedra.
@@ -143,7 +143,7 @@ pub fn largest_size_factor(h_tail: f64, filament_radius: f64) -> f64 {
 /// The offset tube's element size for the tail size `h_tail`, `S R h_tail` with `R` the ratio used
 /// where the turns lowered it and the ratio asked for where the axis clearance raised it (a
 /// tube moved 5 % outward with its elements 5 % longer moved the A robots' U* by up to +0.76 %,
-/// docs/meshing.md "The default mesh"), or an error where the size factor exceeds
+/// docs/methods/meshing.md "The default mesh"), or an error where the size factor exceeds
 /// [`largest_size_factor`].
 pub fn offset_tube_size(
     offset: &OffsetTube,
@@ -241,8 +241,7 @@ pub fn offset_tube(d: &SwimmerDomain, shell: Shell) -> Result<OffsetTube, MeshEr
         current = tube(ratio);
     }
     // Off the swimmer's axis by a margin: outward where the turns allow it, else inward. (Inward
-    // alone left A3 off the axis with elements of 7.50 degrees at the coarse preset; 2026-12-18,
-    // docs/meshing.md "The default mesh".)
+    // alone left A3 off the axis with elements of 7.50 degrees at the coarse preset.)
     let b = d.helix.amplitude();
     if (ratio * d.filament_radius - b).abs() < AXIS_CLEARANCE * b {
         let outward = b * (1.0 + AXIS_CLEARANCE) / d.filament_radius;
@@ -296,7 +295,7 @@ impl Ray {
 /// element ([`transverse`] below 0). The prisms swept over such a triangle lie over its
 /// neighbours' (each would be a positive element only once its vertices are reordered), so the
 /// filament surface covers spots twice and the mesh, though every element is positive, is folded
-/// (A2 with `mesh.shell_size = 1.3` until the twenty-second session, docs/meshing.md).
+/// (A2 with `mesh.shell_size = 1.3` before this test existed).
 fn inward_faces(m: &TetMesh, d: &SwimmerDomain) -> Vec<f64> {
     m.faces
         .iter()
@@ -915,7 +914,7 @@ const PRISM_PASSES: usize = 8;
 /// diagonals and keeps the one that most raises the worst score of the prisms sharing them (its
 /// own and up to three neighbours). The sheared and twisted prisms near the root and in the
 /// tighter turns are where the fixed rule makes flat elements that another split avoids
-/// (docs/meshing.md, "The tail shell").
+/// (docs/methods/meshing.md, "The tail shell").
 fn split_prisms(prisms: &[[u32; 6]], points: &[[f64; 3]]) -> (Vec<[u32; 4]>, usize) {
     let splits = PrismSplits::new();
     // Quadrilateral k of a prism is keyed by its bottom edge's sorted node ids; its state is

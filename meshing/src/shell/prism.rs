@@ -10,7 +10,7 @@
 //! cyclic ones (all rising, or none) cannot be split without a new vertex (Dompierre et al.
 //! 1999) and are not offered. (Coning them from the centroid was tried in the tail shell and
 //! dropped: its straight edges to the centroid made the curved elements next to the filament
-//! invalid, and straightening them lost tail area; docs/meshing.md.)
+//! invalid, and straightening them lost tail area; docs/methods/meshing.md.)
 //!
 //! The minimum-index rule ([`crate::structured::split_prism`]) is the special case that takes each
 //! quadrilateral's diagonal from its lowest-numbered vertex; it is never cyclic.
