@@ -1,10 +1,10 @@
 //! VTK output for ParaView: XML unstructured grids (`.vtu`) with quadratic cells in VTK's node
 //! order, through `vtkio`, and `.pvd` collections. Files are written atomically.
 //!
-//! Every file carries, as VTK field data (`FieldData`, which vtkio does not write and this module
-//! adds to its XML), a string array `notes`: the unit and frame of each array and the marker codes
-//! (docs/reference/outputs.md lists them). Boundary files have an Int32 cell array `marker`:
-//! 1 wall, 2 inlet, 3 outlet, 4 body, 5 tail ([`meshing::mesh::markers`]).
+//! Every file opens with its notes as an XML comment: the unit and frame of each array and the
+//! marker codes (docs/reference/outputs.md lists them). A comment rather than a VTK string array
+//! in `FieldData`, because readers other than VTK's (meshio) refuse string arrays. Boundary files
+//! have an Int32 cell array `marker`: 1 wall, 2 inlet, 3 outlet, 4 body, 5 tail ([`meshing::mesh::markers`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -73,14 +73,14 @@ impl Field {
     }
 }
 
-/// A grid to write, with its notes (the `FieldData` string array).
+/// A grid to write, with its notes (an XML comment at the top of the file).
 pub struct Document {
     vtk: Vtk,
     notes: Vec<String>,
 }
 
 impl Document {
-    /// The same grid with `notes` added to its field data.
+    /// The same grid with `notes` added.
     pub fn with_notes(mut self, notes: &[String]) -> Self {
         self.notes.extend_from_slice(notes);
         self
@@ -220,32 +220,25 @@ pub fn write(doc: Document, path: &Path) -> Result<(), IoError> {
     doc.vtk
         .write_xml(&mut buf)
         .map_err(|e| IoError::new(path, std::io::Error::other(format!("VTK serialisation: {e:?}"))))?;
-    let text = insert_field_data(&String::from_utf8_lossy(&buf), &doc.notes);
+    let text = with_notes_comment(&String::from_utf8_lossy(&buf), &doc.notes);
     crate::output::write_atomic(path, text.as_bytes())
 }
 
-/// The XML with a `FieldData` element holding `notes` as a VTK string array, right after the
-/// `<UnstructuredGrid>` tag (where VTK's own writers put it).
-fn insert_field_data(xml: &str, notes: &[String]) -> String {
+/// The XML preceded by a comment holding `notes`, one per line (`--` may not appear in an XML
+/// comment, so it is written `- -`).
+fn with_notes_comment(xml: &str, notes: &[String]) -> String {
     if notes.is_empty() {
         return xml.to_string();
     }
-    let Some(start) = xml.find("<UnstructuredGrid") else { return xml.to_string() };
-    let Some(end) = xml[start..].find('>') else { return xml.to_string() };
-    let at = start + end + 1;
-    let mut codes = String::new();
+    let mut s = String::from("<!-- helisim notes\n");
     for n in notes {
-        for b in n.bytes() {
-            codes.push_str(&b.to_string());
-            codes.push(' ');
-        }
-        codes.push_str("0\n");
+        s.push_str("  ");
+        s.push_str(&n.replace("--", "- -"));
+        s.push('\n');
     }
-    let field = format!(
-        "\n<FieldData>\n<Array type=\"String\" Name=\"notes\" NumberOfTuples=\"{}\" format=\"ascii\">\n{codes}</Array>\n</FieldData>",
-        notes.len()
-    );
-    format!("{}{field}{}", &xml[..at], &xml[at..])
+    s.push_str("-->\n");
+    s.push_str(xml);
+    s
 }
 
 /// A ParaView collection (`.pvd`) of `(time, part, file)` entries, file names relative to the

@@ -18,7 +18,7 @@ fn with_vtk(script: &str, args: &[&str]) -> Option<String> {
     Some(String::from_utf8(o.stdout).unwrap())
 }
 
-/// Prints, per file: points, cells, the cell types, the field-data notes' count, and each array
+/// Prints, per file: points, cells, the cell types, the count of the notes' lines, and each array
 /// as `name:type:components:tuples`; and for surfaces whether every point is used.
 const READ: &str = r#"
 import sys, vtk
@@ -30,8 +30,8 @@ for f in sys.argv[1:]:
     for i in range(g.GetNumberOfCells()):
         ids = g.GetCell(i).GetPointIds()
         used.update(ids.GetId(k) for k in range(ids.GetNumberOfIds()))
-    fd = g.GetFieldData()
-    notes = fd.GetAbstractArray("notes")
+    text = open(f, errors="replace").read(20000)
+    notes = text.split("-->")[0].splitlines()[1:] if text.startswith("<!-- helisim notes") else []
     arrays = []
     for kind, d in (("point", g.GetPointData()), ("cell", g.GetCellData())):
         for i in range(d.GetNumberOfArrays()):
@@ -40,7 +40,7 @@ for f in sys.argv[1:]:
     marker = g.GetCellData().GetArray("marker")
     markers = sorted(set(int(marker.GetValue(i)) for i in range(marker.GetNumberOfTuples()))) if marker else []
     print(f.split("/")[-1], g.GetNumberOfPoints(), g.GetNumberOfCells(), types, len(used) == g.GetNumberOfPoints(),
-          notes.GetNumberOfValues() if notes else 0, markers, " ".join(arrays))
+          len(notes), markers, " ".join(arrays))
 "#;
 
 /// `run`'s ParaView files, read by VTK: the flow on quadratic tetrahedra; the swimmer's surface
