@@ -1,4 +1,4 @@
-//! Writes docs/fem/convergence.svg: the manufactured-solution errors against the mesh size.
+//! Writes docs/methods/convergence.svg and .png: the manufactured-solution errors against the mesh size.
 //! `cargo run --release --example fem_convergence_plot`
 use helisim::plot::{Chart, Marker, Model, Series, XAxis};
 use helisim::validation::{manufactured_convergence, POLYNOMIAL, TRIGONOMETRIC};

@@ -197,18 +197,31 @@ fn marker_note() -> String {
 
 /// The notes on units and frames of a run's arrays (`workflow`: `run` or `ale`).
 pub fn units_note(case: &crate::case::Case, workflow: &str) -> Vec<String> {
+    use crate::case::schema::fmt_num;
     let f = case.fluid.frequency;
     let d = case.fluid.length_unit;
     let mu = case.fluid.viscosity;
+    let pressure_zero = match case.channel.ends {
+        crate::case::Ends::Open => "zero at the channel's open ends",
+        // Closed ends leave the pressure defined up to a constant, fixed at one node.
+        crate::case::Ends::Closed => "up to a constant: closed channel ends",
+    };
     let mut v = vec![
         format!(
-            "lengths: in units of D = {d} m; velocities (velocity_lab, velocity_swimmer_frame{}): in units of f D = {} m/s",
+            "lengths: in units of D = {} m; velocities (velocity_lab, velocity_swimmer_frame{}): in units of f D = {} m/s",
+            fmt_num(d),
             if workflow == "ale" { ", mesh_velocity" } else { "" },
-            f * d
+            fmt_num(f * d)
         ),
-        format!("velocity_lab: lab frame (channel at rest); velocity_swimmer_frame: velocity_lab minus U e_x, x along the swimmer axis towards the nose"),
-        format!("pressure: in units of mu f = {} Pa (zero at the channel's open ends); traction: force per area of the fluid on the swimmer, lab frame, in units of mu f = {} Pa", mu * f, mu * f),
-        format!("vorticity: in units of f = {f} Hz, at element centroids"),
+        "velocity_lab: lab frame (channel at rest); velocity_swimmer_frame: velocity_lab minus U e_x, x along the \
+         swimmer axis towards the nose"
+            .to_string(),
+        format!(
+            "pressure: in units of mu f = {} Pa ({pressure_zero}); traction: force per area of the fluid on the \
+             swimmer, lab frame, in units of mu f",
+            fmt_num(mu * f)
+        ),
+        format!("vorticity: in units of f = {} Hz, at element centroids", fmt_num(f)),
     ];
     v.push(format!("case {} ({}), helisim {}", case.case.name, case.case.set.as_str(), crate::record::HELISIM_VERSION));
     v

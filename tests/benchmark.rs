@@ -179,6 +179,16 @@ fn a_grid_over_the_amplitude_gives_a_row_per_value_with_its_column() {
     assert!(out.join("plots/grid_U_star.png").exists() && out.join("plots/grid_Omega_star.svg").exists());
 }
 
+/// A range's values are the decimal numbers a user expects: 0.15:0.35:5 gives 0.2, not
+/// 0.19999999999999998, in the case files and in summary.csv.
+#[test]
+fn a_grid_range_gives_round_values() {
+    let axis = helisim::app::grid::parse_axis("tail.amplitude=0.15:0.35:5").unwrap();
+    assert_eq!(axis.values, [0.15, 0.2, 0.25, 0.3, 0.35]);
+    let axis = helisim::app::grid::parse_axis("tail.wavelength=1:2:11").unwrap();
+    assert_eq!(axis.values[3], 1.3);
+}
+
 #[test]
 fn a_bad_grid_point_stops_the_grid_before_anything_runs() {
     let dir = tempdir();

@@ -82,6 +82,13 @@ fn geometry_the_mesher_cannot_mesh_is_refused_before_meshing() {
     assert!(e.contains("placement.offset") && e.contains("meshes gaps down to 0.2"), "{e}");
     let e = refused(&channel2(&[("tail.amplitude", "1.149")]), Uses::RUN);
     assert!(e.contains("tail.amplitude") && e.contains("meshes gaps down to"), "{e}");
+    // A tail whose root ramp bends more than the shell's offset tube allows (envelope width 0.1)
+    // is refused by check, naming the way out, not by the mesher after the set-up.
+    let narrow = channel2(&[("tail.envelope_width", "0.1")]);
+    let e = refused(&narrow, Uses::RUN);
+    assert!(e.contains("mesh.shell") && e.contains("rho kappa") && e.contains("false"), "{e}");
+    Case::from_toml_str_for(&channel2(&[("tail.envelope_width", "0.1"), ("mesh.shell", "false")]), "ok", Uses::RUN)
+        .unwrap();
     // The RFT has no mesh: the same offset is a valid RFT case.
     Case::from_toml_str_for(
         &channel2(&[("placement.offset", "0.3999"), ("rft.lauga.helix_axis_offset", "0")]),
@@ -131,7 +138,7 @@ fn check_reports_each_command_and_exits_2_when_one_refuses() {
     let o = helisim(&["check", own.to_str().unwrap()]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(2), "{out}");
-    assert!(out.contains("valid for mesh, run, ale") && out.contains("refused by rft: "), "{out}");
+    assert!(out.contains("valid for mesh, run, ale") && out.contains("refused by rft: field `rft.lauga"), "{out}");
     let o = helisim(&["check", "cases"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
     assert!(String::from_utf8_lossy(&o.stdout).contains("55 case files checked, 0 refused"));

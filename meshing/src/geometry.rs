@@ -18,6 +18,7 @@
 //!   with a flat tip.
 
 use crate::helix::Helix;
+use crate::vec3::norm;
 
 /// Which tail surface is meshed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,10 +86,6 @@ pub struct RootTaper {
     pub width: f64,
     /// Radius of the filament inside the tapered tube, which the shell between them is swept to.
     pub inner_radius: f64,
-}
-
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 impl SwimmerDomain {

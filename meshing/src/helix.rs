@@ -9,7 +9,7 @@
 //! with `chi = +1` for a left-handed helix (the thesis' robots) and `chi = -1` for a right-handed
 //! one. Walking along `+x` (towards the body) the polar angle of a left-handed centre line
 //! *decreases* at rate `k`, which is the handedness of the thesis' eqs 3.7-3.11 after the proper
-//! rotation that takes its frame (tail along `+s`) to ours (tail along `-x`).
+//! rotation that takes its frame (tail along `+s`) to helisim's (tail along `-x`).
 //!
 //! The amplitude envelope `B(s)` makes the tail leave the axis at the joint:
 //! - [`Envelope::Exponential`]: `B(s) = B_max (1 - exp(-C s))` (thesis eqs 3.9-3.10). It leaves

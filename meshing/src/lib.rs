@@ -64,6 +64,7 @@ pub mod refill;
 pub mod shell;
 pub mod structured;
 pub mod swimmer;
+pub mod vec3;
 
 pub use helix::{Envelope, Handedness, Helix, HelixError};
 pub use mesh::{BoundaryFace, Marker, MeshError, MeshQuality, TetMesh};

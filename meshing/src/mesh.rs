@@ -13,6 +13,7 @@ use std::collections::HashMap;
 
 use crate::p2::{self, det3, face_nodes, TET_EDGES, TET_FACES};
 use crate::quadrature::{tet_gm, tri_gm};
+use crate::vec3::{cross, dot, norm, sub};
 
 /// Boundary marker. The swimmer problems use the named constants of [`markers`].
 pub type Marker = u8;
@@ -146,15 +147,6 @@ pub struct MeshQuality {
     pub min_jacobian_ratio: f64,
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 /// Two unit vectors spanning the plane normal to the unit vector `n`: `t1 = n x h / |n x h|`
 /// with `h` the x axis (the y axis where `n` is near the x axis), and `t2 = n x t1`.
 pub(crate) fn tangent_basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
@@ -162,9 +154,6 @@ pub(crate) fn tangent_basis(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
     let t1 = cross(n, helper);
     let t1 = t1.map(|x| x / dot(t1, t1).sqrt());
     (t1, cross(n, t1))
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 /// Signed volume of a straight tetrahedron.

@@ -47,10 +47,7 @@ fn in_sphere(a: [f64; 3], b: [f64; 3], cc: [f64; 3], d: [f64; 3], e: [f64; 3]) -
 
 /// Circumcentre and circumradius of a tetrahedron (`None` when flat).
 pub fn circumsphere(p: [[f64; 3]; 4]) -> Option<([f64; 3], f64)> {
-    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let cross =
-        |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    use crate::vec3::{cross, dot, sub};
     let (u, v, w) = (sub(p[1], p[0]), sub(p[2], p[0]), sub(p[3], p[0]));
     let det = 2.0 * dot(u, cross(v, w));
     if det.abs() < 1e-300 {

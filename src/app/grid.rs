@@ -44,7 +44,10 @@ pub fn parse_axis(spec: &str) -> Result<Axis> {
         if !(1..=1000).contains(&n) {
             return Err(bad(format!("N = {n}: allowed 1 to 1000")));
         }
-        (0..n).map(|k| if n == 1 { a } else { a + (b - a) * k as f64 / (n - 1) as f64 }).collect()
+        // Rounded to 12 significant digits, so that 0.15:0.35:5 gives 0.2 and not 0.19999999999999998
+        // in the case files and tables.
+        let round = |v: f64| format!("{v:.11e}").parse::<f64>().unwrap_or(v);
+        (0..n).map(|k| if n == 1 { a } else { round(a + (b - a) * k as f64 / (n - 1) as f64) }).collect()
     } else {
         values.split(',').map(num).collect::<Result<_>>()?
     };

@@ -139,7 +139,11 @@ pub fn check(inputs: &[std::path::PathBuf]) -> Result<CheckReport> {
         {
             match case.validate_for(uses) {
                 Ok(()) => ok.push(name),
-                Err(e) => bad.push(format!("{name}: {}", e.to_string().trim_start_matches(&format!("{p}: ")))),
+                Err(e) => {
+                    // Every error names this file once, at the start of the line.
+                    let line = e.with_path(&p).to_string();
+                    bad.push(format!("{name}: {}", line.trim_start_matches(&format!("{p}: "))))
+                }
             }
         }
         if bad.is_empty() {

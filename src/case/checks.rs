@@ -87,6 +87,12 @@ pub const RULES: &[Rule] = &[
         check: mesh_sizes_consistent,
     },
     Rule {
+        text: "the tail shell's offset tube fits the tail's bends: `rho kappa <= 0.6` along the centre line for a \
+               radius ratio of at least 1.5 (`mesh.shell = false` meshes such tails without the shell)",
+        uses: Uses::CFD,
+        check: shell_fits_the_bends,
+    },
+    Rule {
         text: "the rigid-helix tail model (`solver.tail_model`) turns the helical tube: `mesh.tail_form = \"helix\"` \
                (the straight cylinder is the travelling wave's)",
         uses: Uses::RUN,
@@ -352,6 +358,27 @@ fn mesh_sizes_consistent(c: &Case, _: Uses) -> Result<(), CaseError> {
         }
     }
     Ok(())
+}
+
+fn shell_fits_the_bends(c: &Case, _: Uses) -> Result<(), CaseError> {
+    if c.mesh.file.is_some() || c.mesh.tail_form != TailForm::Helix {
+        return Ok(());
+    }
+    let domain = crate::swimming::domain(c);
+    // The travelling wave's sheared cylinder takes no shell.
+    if domain.tail != meshing::geometry::TailShape::Helical {
+        return Ok(());
+    }
+    let Some(shell) = c.mesh.sizes(domain.tail).shell else { return Ok(()) };
+    match meshing::shell::offset_tube(&domain, shell) {
+        Ok(_) => Ok(()),
+        // The tail's own numbers are in range (the earlier rules): it is the shell that does not fit.
+        Err(e) => Err(CaseError::range(
+            "mesh.shell",
+            if c.mesh.shell == Some(true) { "true" } else { "unset (on)" },
+            format!("false for this tail ({e})"),
+        )),
+    }
 }
 
 fn lauga_wall_distance(c: &Case, _: Uses) -> Result<(), CaseError> {

@@ -24,6 +24,7 @@
 use meshing::mesh::{BoundaryFace, Marker};
 use meshing::p2::{self, inv3, jacobian, shape, shape_p1, TET_FACES};
 use meshing::quadrature::{tet_gm, tri_gm};
+use meshing::vec3::{cross, dot, norm};
 use meshing::TetMesh;
 
 use super::assembly::{assemble_stokes, stokes_pattern, CscMatrix};
@@ -134,15 +135,6 @@ fn face_points_at(mesh: &TetMesh, f: &BoundaryFace, points: &[[f64; 2]], weights
 
 fn matvec(j: &[[f64; 3]; 3], v: V3) -> V3 {
     std::array::from_fn(|i| j[i][0] * v[0] + j[i][1] * v[1] + j[i][2] * v[2])
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
 }
 
 impl<'m> Stokes<'m> {

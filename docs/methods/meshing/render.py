@@ -1,7 +1,7 @@
 """Render pictures of a helisim swimmer mesh (independent reader: meshio + matplotlib).
 
     helisim mesh cases/channel1-center/B3.toml -o /tmp/b3.vtu
-    python3 docs/meshing/render.py /tmp/b3 docs/meshing
+    python3 docs/methods/meshing/render.py /tmp/b3 docs/methods/meshing
 
 reads /tmp/b3.vtu and /tmp/b3.boundary.vtu, writes tail.png (the tail and the body's rear, surface
 triangles coloured by marker), slice.png (the elements cut by the plane z = 0.0137 near the swimmer) and

@@ -2,7 +2,7 @@
 
     helisim mesh cases/channel1-center/B3.toml -o /tmp/iso.vtu
     helisim mesh B3-with-shell_ratio-3.toml -o /tmp/shell.vtu
-    python3 docs/meshing/render_shell.py /tmp/iso /tmp/shell docs/meshing
+    python3 docs/methods/meshing/render_shell.py /tmp/iso /tmp/shell docs/methods/meshing
 
 writes shell.png: the elements cut by a plane across the tail (x = X_CUT) and by a plane along it (z = Z_CUT):
 the section polygons of the straight elements, for both meshes, with each mesh's tetrahedron count.

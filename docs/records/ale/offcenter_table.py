@@ -1,6 +1,6 @@
 """Off-centre ALE runs against the quasi-steady travelling-wave sweep, COMSOL and each other.
 
-    python3 docs/ale/offcenter_table.py docs/ale/runs/channel1-offcenter-*-result.json
+    python3 docs/records/ale/offcenter_table.py docs/records/ale/runs/channel1-offcenter-*-result.json
 
 The runs are the thesis' deforming mesh ("deforming") or the rotating mesh with its wall map
 ("rotating"), both with the thesis' tail model; where a robot has both at the same steps per
@@ -39,7 +39,7 @@ def main():
     motion = lambda r: "rotating" if "rotating" in r["model"] else "deforming"
     runs.sort(key=lambda r: (r["case"], r["steps_per_revolution"], motion(r)))
     for r in runs:
-        # Records before 2026-12-15 spell the keys in lower case.
+        # Older records spell the keys in lower case.
         lr = {k.lower(): v for k, v in r["last_revolution"].items()}
         q, c = qs[r["case"]], com[r["case"]]
         u, w, qq = r["U_star"], r["Omega_star"], -r["Q_star"]

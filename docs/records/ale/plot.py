@@ -1,7 +1,7 @@
 """Time series of ALE runs (series.csv) as PNG: U*, Omega*, Q* against t, and the deformed mesh's
 smallest dihedral angle (and the columns of `ale_mesh_quality` histories).
 
-    python3 docs/ale/plot.py OUT.png LABEL=path/series.csv [LABEL=path/series.csv ...]
+    python3 docs/records/ale/plot.py OUT.png LABEL=path/series.csv [LABEL=path/series.csv ...]
 """
 import csv
 import sys

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The ALE runs quoted in docs/ale.md and docs/validation.md (resumable: a case with a
-# result.json is skipped). Usage: bash docs/ale/sweep.sh OUT [case files...]
+# The ALE runs quoted in docs/methods/ale.md and docs/validation/README.md (resumable: a case with a
+# result.json is skipped). Usage: bash docs/records/ale/sweep.sh OUT [case files...]
 # Defaults: coarse preset, 16 steps per revolution, 1.5 revolutions (statistics over the last
 # full revolution, after the start-up), the thesis' travelling-wave tail; on the axis the mesh
 # turns with the tail (rigid-rotation), off the axis it deforms as in the thesis (wave).

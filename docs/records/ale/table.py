@@ -1,10 +1,10 @@
 """ALE results against the quasi-steady mobility of the same tail model and COMSOL.
 
-    python3 docs/ale/table.py docs/ale/channel1-center.jsonl cases/reference/comsol_channel1_center.csv
+    python3 docs/records/ale/table.py docs/records/ale/channel1-center.jsonl cases/reference/comsol_channel1_center.csv
 
 Each record is a `helisim ale --quasi-steady` result.json: U*, Omega*, Q* averaged over the last
 revolution (min and max in `last_revolution`), the quasi-steady values on the initial mesh.
-Q* is printed from nose to tail, COMSOL's sign (DESIGN.md section 2).
+Q* is printed from nose to tail, COMSOL's sign (docs/reference/outputs.md, conventions).
 """
 import csv
 import json

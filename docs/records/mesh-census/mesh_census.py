@@ -1,4 +1,4 @@
-"""Mesh every case file and print the quality figures the mesh issue asks for.
+"""Mesh every case file and print its quality figures against the mesher's targets.
 
     python3 docs/records/mesh-census/mesh_census.py [--preset P] [--set KEY=VALUE ...] [--phase DEG]
                                            [--every-set] [--channel-length L] [--match TEXT]

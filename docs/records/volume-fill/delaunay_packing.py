@@ -59,7 +59,7 @@ def report(name, points, tets, target):
 
 
 def write_quadratic(path, xyz, gtets):
-    # Our surface vertices, found by position (gmsh may renumber nodes), keep their index, so the
+    # helisim's surface vertices, found by position (gmsh may renumber nodes), keep their index, so the
     # boundary's own curved mid-nodes apply.
     surface = np.unique(tris)
     distance, nearest = cKDTree(points[surface]).query(xyz)

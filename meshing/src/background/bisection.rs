@@ -23,6 +23,7 @@
 //! bisection maps affinely with the cell, so a stretched cell's descendants are the stretched
 //! images of a cube's, and the size function sees them as it would see the cube's.
 
+use crate::vec3::midpoint;
 use std::collections::HashMap;
 
 /// A conforming linear tetrahedral mesh.
@@ -65,10 +66,6 @@ struct Tagged {
     settled: bool,
 }
 
-fn mid(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, (a[2] + b[2]) / 2.0]
-}
-
 struct Refiner {
     points: Vec<[f64; 3]>,
     midpoints: HashMap<(u32, u32), u32>,
@@ -80,7 +77,7 @@ impl Refiner {
         if let Some(&m) = self.midpoints.get(&key) {
             return m;
         }
-        self.points.push(mid(self.points[a as usize], self.points[b as usize]));
+        self.points.push(midpoint(self.points[a as usize], self.points[b as usize]));
         let id = (self.points.len() - 1) as u32;
         self.midpoints.insert(key, id);
         id
@@ -210,10 +207,7 @@ fn refine(
 mod tests {
     use super::*;
     use crate::mesh::{dihedral_angles, tet_volume, TetMesh};
-
-    fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-    }
+    use crate::vec3::distance;
 
     fn graded() -> LinearMesh {
         // Fine near the origin corner, coarse far away: a 16x grading.
@@ -239,7 +233,7 @@ mod tests {
         // Graded: small elements at the corner, large ones far from it.
         let longest = |t: &[u32; 4]| {
             let p = t.map(|i| m.points[i as usize]);
-            (0..4).flat_map(|i| (i + 1..4).map(move |j| (i, j))).map(|(i, j)| dist(p[i], p[j])).fold(0.0, f64::max)
+            (0..4).flat_map(|i| (i + 1..4).map(move |j| (i, j))).map(|(i, j)| distance(p[i], p[j])).fold(0.0, f64::max)
         };
         let (small, large) = m.tets.iter().map(longest).fold((f64::INFINITY, 0.0f64), |(a, b), l| (a.min(l), b.max(l)));
         assert!(small < 0.06 && large > 0.4, "edges {small}..{large}");
@@ -270,8 +264,10 @@ mod tests {
                 (p[0][2] + p[1][2] + p[2][2] + p[3][2]) / 4.0,
             ];
             let h = (0.04 + 0.5 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()).min(0.9);
-            let longest =
-                (0..4).flat_map(|i| (i + 1..4).map(move |j| (i, j))).map(|(i, j)| dist(p[i], p[j])).fold(0.0, f64::max);
+            let longest = (0..4)
+                .flat_map(|i| (i + 1..4).map(move |j| (i, j)))
+                .map(|(i, j)| distance(p[i], p[j]))
+                .fold(0.0, f64::max);
             assert!(longest <= h * (1.0 + 1e-12), "edge {longest} > h {h}");
         }
     }
@@ -297,7 +293,7 @@ mod tests {
             let scaled = p.map(|q| [q[0] / 3.0, q[1], q[2]]);
             let longest = (0..4)
                 .flat_map(|i| (i + 1..4).map(move |j| (i, j)))
-                .map(|(i, j)| dist(scaled[i], scaled[j]))
+                .map(|(i, j)| distance(scaled[i], scaled[j]))
                 .fold(0.0, f64::max);
             assert!(longest <= size(c) * (1.0 + 1e-12), "scaled edge {longest} > h {}", size(c));
         }

@@ -132,11 +132,24 @@ pub fn read_msh_unchecked(text: &str) -> Result<TetMesh, MshError> {
 struct Lines<'a> {
     it: std::iter::Enumerate<std::str::Lines<'a>>,
     last: usize,
+    /// The number of the file's last line when the file does not end with a newline: a file cut
+    /// short usually ends in the middle of a line.
+    unfinished: Option<usize>,
 }
 
 impl<'a> Lines<'a> {
     fn new(text: &'a str) -> Self {
-        Lines { it: text.lines().enumerate(), last: 0 }
+        let unfinished = (!text.is_empty() && !text.ends_with('\n')).then(|| text.lines().count());
+        Lines { it: text.lines().enumerate(), last: 0, unfinished }
+    }
+
+    /// An error on `line` about `what`: the end of the file if the line is an unfinished last one.
+    fn bad_line(&self, line: usize, what: &str, message: String) -> MshError {
+        if self.unfinished == Some(line) {
+            self.err(line, format!("the file ends in the middle of {what} (the last line is cut short)"))
+        } else {
+            self.err(line, message)
+        }
     }
 
     fn err(&self, line: usize, message: impl Into<String>) -> MshError {
@@ -166,10 +179,12 @@ impl<'a> Lines<'a> {
         let (line, l) = self.expect(what)?;
         let v: Vec<T> = l
             .split_whitespace()
-            .map(|w| w.parse::<T>().map_err(|_| self.err(line, format!("`{w}` is not a valid number in {what}"))))
+            .map(|w| {
+                w.parse::<T>().map_err(|_| self.bad_line(line, what, format!("`{w}` is not a valid number in {what}")))
+            })
             .collect::<Result<_, _>>()?;
         if v.len() < n {
-            return Err(self.err(line, format!("{what} needs {n} numbers, found {}", v.len())));
+            return Err(self.bad_line(line, what, format!("{what} needs {n} numbers, found {}", v.len())));
         }
         Ok((line, v))
     }
@@ -316,8 +331,9 @@ fn parse_msh(text: &str) -> Result<(Vec<[f64; 3]>, Vec<[u32; 10]>, Vec<([u32; 3]
                         match (dim, etype) {
                             (3, 11) => {
                                 if e.len() != 11 {
-                                    return Err(lines.err(
+                                    return Err(lines.bad_line(
                                         el,
+                                        "an element",
                                         format!("a 10-node tetrahedron has 10 nodes, found {}", e.len() - 1),
                                     ));
                                 }
@@ -329,9 +345,11 @@ fn parse_msh(text: &str) -> Result<(Vec<[f64; 3]>, Vec<[u32; 10]>, Vec<([u32; 3]
                             }
                             (2, 9) => {
                                 if e.len() != 7 {
-                                    return Err(
-                                        lines.err(el, format!("a 6-node triangle has 6 nodes, found {}", e.len() - 1))
-                                    );
+                                    return Err(lines.bad_line(
+                                        el,
+                                        "an element",
+                                        format!("a 6-node triangle has 6 nodes, found {}", e.len() - 1),
+                                    ));
                                 }
                                 let group = surface_group.get(&entity).copied().unwrap_or(entity);
                                 tri_nodes.push((el, [e[1], e[2], e[3]], group));
@@ -431,10 +449,13 @@ mod tests {
     fn a_truncated_file_names_the_line_where_it_ends() {
         let m = structured::pipe(1.0, 0.0, 2.0, 4, 3).unwrap();
         let text = write_msh(&m);
-        let half = &text[..text.len() / 2];
-        let e = read_msh(half).unwrap_err();
-        assert!(matches!(e, MshError::Format { .. }), "{e}");
-        assert!(e.to_string().contains("the file ends"), "{e}");
+        // Cut anywhere: in the middle of a line (the last line unfinished) or after one.
+        for tenth in 1..10 {
+            let cut = &text[..text.len() * tenth / 10];
+            let e = read_msh(cut).unwrap_err();
+            assert!(matches!(e, MshError::Format { .. }), "{e}");
+            assert!(e.to_string().contains("the file ends"), "cut at {tenth}/10: {e}");
+        }
     }
 
     #[test]

@@ -22,6 +22,7 @@
 
 use crate::background::bisection::LinearMesh;
 use crate::quality::flips::quality;
+use crate::vec3::{distance, midpoint};
 
 /// When to collapse an edge, and what the result may be.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,14 +45,6 @@ pub struct CollapseStats {
     pub collapsed: usize,
     /// Tetrahedra before and after.
     pub tets: (usize, usize),
-}
-
-fn length(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
-fn midpoint(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])]
 }
 
 /// Collapse the short edges of `mesh` (see the module docs); `movable[v]` says whether vertex `v`
@@ -83,7 +76,7 @@ pub fn collapse_short_edges(mesh: &mut LinearMesh, movable: &[bool], sizes: &[f6
                     continue;
                 }
                 let (pa, pb) = (points[a as usize], points[b as usize]);
-                let r = length(pa, pb) / (0.5 * (sizes[a as usize] + sizes[b as usize]));
+                let r = distance(pa, pb) / (0.5 * (sizes[a as usize] + sizes[b as usize]));
                 if r < rule.shorter_than {
                     edges.push((r, a, b));
                 }
@@ -174,7 +167,7 @@ fn try_collapse(
         for &i in &v {
             if i != a && i != b {
                 let q = points[i as usize];
-                if length(p, q) > rule.longest * 0.5 * (h + sizes[i as usize]) {
+                if distance(p, q) > rule.longest * 0.5 * (h + sizes[i as usize]) {
                     return false;
                 }
             }

@@ -411,7 +411,7 @@ pub fn slide_on_surface(
             }
             // Area-weighted normal (its sign is irrelevant: only the tangent plane is used).
             let [a, b, c] = [g[0], g[1], g[2]].map(|v| m.points[v as usize]);
-            let n = crate::mesh::cross([0, 1, 2].map(|i| b[i] - a[i]), [0, 1, 2].map(|i| c[i] - a[i]));
+            let n = crate::vec3::cross([0, 1, 2].map(|i| b[i] - a[i]), [0, 1, 2].map(|i| c[i] - a[i]));
             for &v in &g[..3] {
                 let w = &mut normal[v as usize];
                 let sign = if w[0] * n[0] + w[1] * n[1] + w[2] * n[2] < 0.0 { -1.0 } else { 1.0 };

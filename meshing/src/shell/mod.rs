@@ -62,6 +62,7 @@ use crate::geometry::{RootTaper, SwimmerDomain, TailShape};
 use crate::mesh::{markers, Marker, MeshError, TetMesh};
 use crate::p2::{TET_EDGES, TET_FACES};
 use crate::shell::prism::PrismSplits;
+use crate::vec3::{dot, sub};
 
 /// Largest `rho kappa` of the offset tube: the normal rays of a curve cross at `1 / kappa`, and
 /// the layers on the inside of a bend are compressed by `1 - rho kappa`.
@@ -578,14 +579,6 @@ fn transverse(corners: [[f64; 3]; 3], apex: [f64; 3], rays: [[f64; 3]; 3]) -> f6
     rays.iter().map(|&r| dot(n, r) / dot(n, n).sqrt()).fold(1.0, f64::min)
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|k| a[k] - b[k])
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
 /// Swept triangles scoring at least this ([`sweep_score`], degrees) are left as they are.
 const SWEEP_TARGET: f64 = 20.0;
 
@@ -852,7 +845,7 @@ fn slide_on_offset_tube(
                     }
                     let (sin, cos) = (std::f64::consts::FRAC_PI_4 * k as f64).sin_cos();
                     let dir = if crease {
-                        crate::mesh::cross(n, [1.0, 0.0, 0.0]).map(|x| x * cos)
+                        crate::vec3::cross(n, [1.0, 0.0, 0.0]).map(|x| x * cos)
                     } else {
                         [0, 1, 2].map(|i| cos * t1[i] + sin * t2[i])
                     };
