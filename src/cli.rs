@@ -200,8 +200,8 @@ pub enum Command {
         inputs: Vec<PathBuf>,
     },
     /// Run the finite-element verification problems (manufactured solutions, Poiseuille flow,
-    /// Haberman–Sayre, rotating spheres) and print computed against exact; exit status 1 if one
-    /// fails.
+    /// Haberman–Sayre, rotating spheres, Brenner's sphere approaching a wall) and print computed
+    /// against exact; exit status 1 if one fails (about a minute).
     Validate {
         /// Print a JSON array instead of the table.
         #[arg(long)]

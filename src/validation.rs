@@ -342,6 +342,93 @@ pub fn sphere_in_tube_checks() -> Vec<Check> {
     out
 }
 
+/// Brenner's (1961) exact drag on a sphere of radius `a` moving towards a plane wall, its centre
+/// `h` from the wall, in units of `6 pi mu a U`: with `cosh(alpha) = h / a`,
+///
+/// ```text
+/// lambda = 4/3 sinh(alpha) sum_{n>=1} n (n + 1) / ((2n - 1)(2n + 3))
+///          [ (2 sinh((2n + 1) alpha) + (2n + 1) sinh(2 alpha))
+///            / (4 sinh^2((n + 1/2) alpha) - (2n + 1)^2 sinh^2(alpha)) - 1 ]
+/// ```
+///
+/// summed until the terms fall below 1e-15 of the sum. `None` for `h <= a`.
+pub fn brenner(h_over_a: f64) -> Option<f64> {
+    if !(h_over_a > 1.0 && h_over_a.is_finite()) {
+        return None;
+    }
+    let alpha = h_over_a.acosh();
+    let mut sum = 0.0;
+    for n in 1..100_000 {
+        let n = n as f64;
+        let k = 2.0 * n + 1.0;
+        let num = 2.0 * (k * alpha).sinh() + k * (2.0 * alpha).sinh();
+        let den = 4.0 * ((n + 0.5) * alpha).sinh().powi(2) - k * k * alpha.sinh().powi(2);
+        let term = n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0)) * (num / den - 1.0);
+        sum += term;
+        if !term.is_finite() {
+            return None;
+        }
+        if term.abs() < 1e-15 * sum.abs() {
+            break;
+        }
+    }
+    Some(4.0 / 3.0 * alpha.sinh() * sum)
+}
+
+/// Drag of a sphere of radius 1 at the origin moving at unit speed along `+x` towards the plane
+/// wall `x = h`, in units of `6 pi mu a U` (from the reaction), and the DOFs. The fluid is the
+/// ball of radius `far` cut by the wall; the wall and the far sphere are at rest. The mesh is
+/// [`structured::radial_shell_mapped`]: its layers crowd into the gap on the rays that meet the
+/// wall.
+pub fn sphere_near_wall(h: f64, far: f64, n: usize, layers: usize, open_far: bool) -> (f64, usize) {
+    let outer = move |d: V3| if d[0] > 0.0 { (h / d[0]).min(far) } else { far };
+    // A far-sphere face has at least two vertices off the wall plane.
+    let on_wall = move |f: [[f64; 3]; 3]| f.iter().filter(|p| (p[0] - h).abs() < 1e-9 * h).count() >= 2;
+    let mark = move |f: [[f64; 3]; 3]| if open_far && !on_wall(f) { markers::OUTLET } else { markers::WALL };
+    let mesh = structured::radial_shell_mapped(1.0, outer, n, layers, mark).expect("sphere-near-wall mesh");
+    let stokes = Stokes::new(&mesh, 1.0, &[markers::WALL, markers::BODY], !open_far).expect("factorisation");
+    let loads = Loads {
+        dirichlet: &|m, _| if m == markers::BODY { [1.0, 0.0, 0.0] } else { [0.0; 3] },
+        traction: &[],
+        body_force: None,
+    };
+    let sol = stokes.solve(&loads).expect("solve");
+    let (fr, _) = stokes.reaction(&sol, markers::BODY, [0.0; 3]);
+    (-fr[0] / (6.0 * PI), stokes.dofs().len())
+}
+
+/// The bipolar coordinates `alpha` of the near-wall checks: `h / a = cosh(alpha)` = 1.1276,
+/// 1.5431, 2.3524, Brenner's `lambda` = 9.2518, 3.0361, 1.8375.
+pub const NEAR_WALL_ALPHAS: [f64; 3] = [0.5, 1.0, 1.5];
+
+/// Radius of the fluid ball around the sphere of the near-wall checks, in sphere radii: with a
+/// traction-free instead of a no-slip far boundary `lambda` at `h / a = 1.5431` moves by 2e-4.
+pub const NEAR_WALL_FAR: f64 = 20.0;
+
+/// The sphere approaching a plane wall against Brenner's exact drag (1 %), at each `alpha`
+/// (`h / a = cosh(alpha)`), 8 x 8 cells per cube face and 16 layers; and, at the second, the drag
+/// with a traction-free far boundary (reported: the far boundary's effect).
+pub fn sphere_near_wall_checks(alphas: &[f64]) -> Vec<Check> {
+    let mut out = Vec::new();
+    for (i, &alpha) in alphas.iter().enumerate() {
+        let h = alpha.cosh();
+        let t0 = Instant::now();
+        let (k, dofs) = sphere_near_wall(h, NEAR_WALL_FAR, 8, 16, false);
+        let s = t0.elapsed().as_secs_f64();
+        let exact = brenner(h).expect("h > a");
+        let problem = format!("sphere approaching a plane wall, h/a={h:.4} (fluid ball of radius {NEAR_WALL_FAR}a)");
+        out.push(Check::error(&problem, "drag lambda (Brenner 1961)", k, exact, 1e-2, dofs, s));
+        if i == 1 {
+            let t0 = Instant::now();
+            let (open, dofs) = sphere_near_wall(h, NEAR_WALL_FAR, 8, 16, true);
+            let s = t0.elapsed().as_secs_f64();
+            out.push(Check::report(&problem, "drag lambda, traction-free far boundary", open, dofs, s));
+            out.push(Check::report(&problem, "lambda no-slip / traction-free far boundary", k / open, dofs, s));
+        }
+    }
+    out
+}
+
 /// A sphere of radius 0.5 rotating inside a fixed concentric sphere of radius 1: torque against
 /// `8 pi mu a^3 Omega / (1 - (a/b)^3)`, from the reaction and the traction integral, on two
 /// meshes: `(mesh, DOFs, reaction error, traction error)`.
@@ -370,7 +457,6 @@ pub fn rotating_sphere() -> (Vec<Check>, Vec<TorqueRow>) {
     (out, rows)
 }
 
-/// Every check, in the order `helisim validate` prints them.
 /// The checks as a markdown table (`helisim validate`).
 pub fn table(checks: &[Check]) -> String {
     let mut s =
@@ -400,6 +486,7 @@ pub fn table(checks: &[Check]) -> String {
     s.trim_end().to_string()
 }
 
+/// Every check, in the order `helisim validate` prints them.
 pub fn all_checks() -> Vec<Check> {
     let mut out = Vec::new();
     out.extend(manufactured_convergence(&TRIGONOMETRIC).0);
@@ -408,6 +495,7 @@ pub fn all_checks() -> Vec<Check> {
     out.extend(poiseuille(8).0);
     out.extend(sphere_in_tube_checks());
     out.extend(rotating_sphere().0);
+    out.extend(sphere_near_wall_checks(&NEAR_WALL_ALPHAS));
     out
 }
 

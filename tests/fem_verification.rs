@@ -70,6 +70,33 @@ fn sphere_in_a_tube_has_the_haberman_sayre_drag_and_less_with_open_ends() {
     assert!(ratio < 0.95, "open/closed drag ratio {ratio}");
 }
 
+/// Brenner's series against the values Brenner tabulates (h/a = cosh 0.5, cosh 1, cosh 1.5).
+#[test]
+fn brenners_series_gives_his_tabulated_drags() {
+    for (alpha, lambda) in [(0.5, 9.2518), (1.0, 3.0361), (1.5, 1.8375)] {
+        let b = validation::brenner(f64::cosh(alpha)).unwrap();
+        assert!((b - lambda).abs() < 1e-4 * lambda, "alpha {alpha}: {b} against {lambda}");
+    }
+    // Far from the wall, the method of reflections: lambda = 1 + x + x^2 + O(x^3), x = 9/8 (a/h).
+    let x = 9.0 / 800.0;
+    let b = validation::brenner(100.0).unwrap();
+    assert!((b - (1.0 + x + x * x)).abs() < 1e-5, "{b}");
+    assert!(validation::brenner(1.0).is_none() && validation::brenner(f64::NAN).is_none());
+}
+
+/// A sphere approaching a plane wall has Brenner's drag within 1 % at the two nearest gaps of
+/// `helisim validate` (h/a 1.1276, 1.5431); the far boundary moves it by less than a fifth of that.
+#[test]
+fn a_sphere_approaching_a_wall_has_brenners_drag() {
+    let checks = validation::sphere_near_wall_checks(&validation::NEAR_WALL_ALPHAS[..2]);
+    for c in &checks {
+        eprintln!("{} {}: {:.5} (exact {:?})", c.problem, c.quantity, c.computed, c.exact);
+    }
+    assert_all(&checks);
+    let far = checks.iter().find(|c| c.quantity.starts_with("lambda no-slip")).unwrap().computed;
+    assert!((far - 1.0).abs() < 2e-3, "far boundary's effect {far}");
+}
+
 #[test]
 fn rotating_sphere_torque_is_exact_and_the_reaction_beats_the_traction_integral() {
     let (checks, rows) = validation::rotating_sphere();

@@ -268,6 +268,56 @@ pub fn radial_shell(
     )
 }
 
+/// As [`radial_shell`], with every mid-edge node on the shell's map
+/// `(d, t) -> a (outer(d) / a)^t d` at the mean direction and layer of the edge's ends, so that
+/// the layers are curved like the sphere and the outer boundary (`t = 1`) is met exactly, whatever
+/// its shape. [`radial_shell`] curves the sphere's edges only; where a layer is thinner than about
+/// four times the sag of the sphere's edges (a sphere close to a wall), its elements invert and
+/// this map is needed.
+pub fn radial_shell_mapped(
+    a: f64,
+    outer: impl Fn([f64; 3]) -> f64,
+    n: usize,
+    layers: usize,
+    mark: impl Fn([[f64; 3]; 3]) -> Marker,
+) -> Result<TetMesh, MeshError> {
+    let (dirs, tris) = cubed_sphere(n);
+    let nv = dirs.len() as u32;
+    let ray = |d: [f64; 3], t: f64| {
+        let r = a * (outer(d) / a).powf(t);
+        d.map(|x| x * r)
+    };
+    let pts: Vec<[f64; 3]> = (0..=layers)
+        .flat_map(|k| dirs.iter().map(move |&d| (d, k as f64 / layers as f64)))
+        .map(|(d, t)| ray(d, t))
+        .collect();
+    let mut tets = Vec::new();
+    for l in 0..layers as u32 {
+        for t in &tris {
+            let b = [t[0] + l * nv, t[1] + l * nv, t[2] + l * nv];
+            tets.extend(split_prism([b[0], b[1], b[2], b[0] + nv, b[1] + nv, b[2] + nv]));
+        }
+    }
+    let on_sphere = |p: &[f64; 3]| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - a).abs() < 1e-9 * a;
+    let mut mesh = TetMesh::from_linear_unchecked(
+        pts,
+        tets,
+        |f| if f.iter().all(on_sphere) { markers::BODY } else { mark(f) },
+        |_, p, _| p,
+    )?;
+    for q in mesh.tets.clone() {
+        for (k, &(u, v)) in crate::p2::TET_EDGES.iter().enumerate() {
+            let (u, v) = (q[u], q[v]);
+            let d = normalize([0, 1, 2].map(|i| dirs[(u % nv) as usize][i] + dirs[(v % nv) as usize][i]));
+            let t = (u / nv + v / nv) as f64 / (2 * layers) as f64;
+            mesh.points[q[4 + k] as usize] = ray(d, t);
+        }
+    }
+    mesh.curved.iter_mut().for_each(|c| *c = true);
+    mesh.check_jacobians()?;
+    Ok(mesh)
+}
+
 /// A spherical shell `a < r < b`: inner sphere [`markers::BODY`], outer sphere [`markers::WALL`],
 /// both curved.
 pub fn spherical_shell(a: f64, b: f64, n: usize, layers: usize) -> Result<TetMesh, MeshError> {
@@ -382,6 +432,25 @@ mod tests {
         let exact = 4.0 / 3.0 * PI * (1.0 - 0.125);
         assert!((m.volume() / exact - 1.0).abs() < 1e-3, "{}", m.volume() / exact);
         assert!((m.area(markers::BODY) / (PI) - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn mapped_shell_is_exact_and_stays_valid_in_a_thin_gap() {
+        let m = radial_shell_mapped(0.5, |_| 1.0, 6, 6, |_| markers::WALL).unwrap();
+        m.check_topology().unwrap();
+        let exact = 4.0 / 3.0 * PI * (1.0 - 0.125);
+        assert!((m.volume() / exact - 1.0).abs() < 1e-3, "{}", m.volume() / exact);
+        assert!((m.area(markers::WALL) / (4.0 * PI) - 1.0).abs() < 1e-3);
+        // A sphere 0.54 radii from the wall x = 1.5431: 16 layers in the gap are thinner than four
+        // times the sag of the sphere's edges, which inverts the sphere-only curving.
+        let outer = |d: [f64; 3]| if d[0] > 0.0 { (1.5431 / d[0]).min(20.0) } else { 20.0 };
+        assert!(matches!(
+            radial_shell(1.0, outer, 8, 16, |_| markers::WALL, |_, p, _| p),
+            Err(MeshError::InvertedCurved { .. })
+        ));
+        let m = radial_shell_mapped(1.0, outer, 8, 16, |_| markers::WALL).unwrap();
+        assert!(m.quality().min_jacobian_ratio > 0.0);
+        assert!((m.area(markers::BODY) / (4.0 * PI) - 1.0).abs() < 1e-3);
     }
 
     #[test]

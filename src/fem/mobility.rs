@@ -249,21 +249,7 @@ impl Resistance {
     /// with `a` the translation along x, `b` the body turning alone, `c` the tail turning.
     /// Needs columns 0 and 3.
     pub fn axial_swimming(&self, tail_rate: f64) -> Option<AxialSwimming> {
-        let a = self.rigid[0]?;
-        let b = self.body_alone()?;
-        let c = self.coupling;
-        let (fa, fb, ta, tb) = (a.total()[0], b.total()[0], a.total()[3], b.total()[3]);
-        let (e, f) = (-tail_rate * c.total()[0], -tail_rate * c.total()[3]);
-        let det = fa * tb - fb * ta;
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        Some(AxialSwimming {
-            u: (e * tb - fb * f) / det,
-            body_rate: (fa * f - ta * e) / det,
-            unit: [a, b, c],
-            relative: false,
-        })
+        self.balance(self.rigid[0]?, self.body_alone()?, tail_rate, false)
     }
 
     /// The 2-DOF balance with the tail turning at `tail_rate` relative to the body (the motor's
@@ -275,8 +261,12 @@ impl Resistance {
     ///
     /// with `B` the whole swimmer turning about x. Needs columns 0 and 3.
     pub fn axial_swimming_relative(&self, tail_rate: f64) -> Option<AxialSwimming> {
-        let a = self.rigid[0]?;
-        let b = self.rigid[3]?;
+        self.balance(self.rigid[0]?, self.rigid[3]?, tail_rate, true)
+    }
+
+    /// `[F_a F_b; T_a T_b] [U; W_b] = -w [F_c; T_c]` by Cramer's rule: `a` the translation
+    /// column, `b` the rotation the body's rate multiplies, `c` the tail's coupling column.
+    fn balance(&self, a: PartLoads, b: PartLoads, tail_rate: f64, relative: bool) -> Option<AxialSwimming> {
         let c = self.coupling;
         let (fa, fb, ta, tb) = (a.total()[0], b.total()[0], a.total()[3], b.total()[3]);
         let (e, f) = (-tail_rate * c.total()[0], -tail_rate * c.total()[3]);
@@ -288,7 +278,7 @@ impl Resistance {
             u: (e * tb - fb * f) / det,
             body_rate: (fa * f - ta * e) / det,
             unit: [a, b, c],
-            relative: true,
+            relative,
         })
     }
 
