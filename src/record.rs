@@ -205,6 +205,26 @@ pub struct PhaseRecord {
     pub min_curved_jacobian_ratio: f64,
     /// Mesher targets this mesh misses (empty when it meets them all).
     pub target_misses: Vec<String>,
+    /// With `solver.motion = "free"`: the swimmer free in all six DOFs at this phase.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub six_dof: Option<SixDofRecord>,
+}
+
+/// The swimmer free in all six degrees of freedom (`solver.motion = "free"`): non-dimensional,
+/// in the channel's axes (x along the swimmer's axis towards the nose; off the axis, the nearest
+/// wall towards `-z`), rotations about the centre of the body's rear face.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SixDofRecord {
+    /// `[U_x, U_y, U_z]`, units of `f D`.
+    pub velocity_star: [f64; 3],
+    /// `[W_x, W_y, W_z]`: the body's rotation rate, rad per tail period, signed in these axes
+    /// (for a left-handed tail `W_x` is `Omega_star`'s counterpart).
+    pub rotation_star: [f64; 3],
+    /// `max |R - R^T| / max |R|` of the grand resistance matrix (the largest over the phases).
+    pub asymmetry: f64,
+    /// Smallest over largest eigenvalue of `R`'s symmetric part (the smallest over the phases;
+    /// positive: `R` is positive definite).
+    pub smallest_eigenvalue_ratio: f64,
 }
 
 /// A `helisim run` result (`result.json`).
@@ -295,6 +315,9 @@ pub struct RunRecord {
     pub max_dihedral_deg: f64,
     /// Each phase.
     pub per_phase: Vec<PhaseRecord>,
+    /// With `solver.motion = "free"`: the six-DOF state averaged over the phases.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub six_dof: Option<SixDofRecord>,
     /// Warnings raised during the run (mesher target misses, flux imbalance).
     pub warnings: Vec<String>,
 }

@@ -142,6 +142,8 @@ pub struct FreeSwimming {
     /// sum to zero, so on a valid mesh this is at the solver's precision; a tail surface that
     /// covers itself twice (docs/methods/meshing.md, "The grading of the shelled mesh") breaks that.
     pub flux_imbalance: f64,
+    /// With [`Setup::six_dof`]: the swimmer free in all six DOFs.
+    pub six_dof: Option<SixDof>,
     /// The lab-frame flow of the free-swimming state at the mesh nodes.
     #[serde(skip)]
     pub flow: NodalFlow,
@@ -149,6 +151,21 @@ pub struct FreeSwimming {
     /// surface (`mu* = 1`: in units of `mu f`).
     #[serde(skip)]
     pub traction: Vec<(u32, [f64; 3])>,
+}
+
+/// The swimmer free in all six DOFs at one tail phase, from the grand resistance matrix `R` and
+/// the coupling column ([`Resistance::six_dof_swimming`]); non-dimensional, in the swimmer's axes,
+/// rotations and torques about the body's rear-face centre.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SixDof {
+    /// `[U_x, U_y, U_z, W_x, W_y, W_z]`: the swimmer's velocity and rotation rate.
+    pub velocity: [f64; 6],
+    /// `max |R - R^T| / max |R|`: Lorentz reciprocity makes `R` symmetric; this is how far the
+    /// discrete one is from it.
+    pub asymmetry: f64,
+    /// Smallest eigenvalue of the symmetric part of `R` over its largest (positive: `R` is
+    /// positive definite, as dissipation requires).
+    pub smallest_eigenvalue_ratio: f64,
 }
 
 /// A flow field at the nodes of a P2 mesh: velocity (3 per node) and pressure (the P1 pressure,
@@ -218,6 +235,9 @@ pub struct Setup {
     pub closed_ends: bool,
     /// The tail's rate is prescribed relative to the body (the motor's), not in the lab frame.
     pub relative_tail_rate: bool,
+    /// Solve all six rigid columns and report the swimmer free in all six DOFs beside the
+    /// thesis' two ([`FreeSwimming::six_dof`]).
+    pub six_dof: bool,
 }
 
 impl Setup {
@@ -226,6 +246,7 @@ impl Setup {
         Setup {
             closed_ends: case.channel.ends == crate::case::Ends::Closed,
             relative_tail_rate: case.solver.tail_rate == crate::case::TailRate::Relative,
+            six_dof: case.solver.motion == crate::case::Motion::Free,
         }
     }
 }
@@ -255,7 +276,22 @@ pub fn free_swimming_in(
     let t_factor = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let tail_rate = -chi * 2.0 * PI;
-    let res = Resistance::compute(&stokes, [0.0; 3], motion, &[0, 3])?;
+    let columns: &[usize] = if setup.six_dof { &[0, 1, 2, 3, 4, 5] } else { &[0, 3] };
+    let res = Resistance::compute(&stokes, [0.0; 3], motion, columns)?;
+    // Where each unit solution is: the rigid columns in `columns`' order, then the coupling, then
+    // (travelling wave) the body's own rotation.
+    let at = |j: usize| columns.iter().position(|&c| c == j).expect("a solved column");
+    let (coupling_at, body_at) = (columns.len(), columns.len() + 1);
+    let six_dof = if setup.six_dof {
+        let r = res.matrix().ok_or(SolverError::Singular)?;
+        let scale = r.amax();
+        let asymmetry = (r - r.transpose()).amax() / scale;
+        let eig = ((r + r.transpose()) * 0.5).symmetric_eigenvalues();
+        let velocity = res.six_dof_swimming(tail_rate, setup.relative_tail_rate).ok_or(SolverError::Singular)?;
+        Some(SixDof { velocity, asymmetry, smallest_eigenvalue_ratio: eig.min() / eig.max() })
+    } else {
+        None
+    };
     let swim =
         if setup.relative_tail_rate { res.axial_swimming_relative(tail_rate) } else { res.axial_swimming(tail_rate) }
             .ok_or(SolverError::Singular)?;
@@ -278,12 +314,12 @@ pub fn free_swimming_in(
         origin: res.origin,
         rigid: {
             let mut r = [None; 6];
-            r[0] = Some(traction_of(&res.solutions[0]));
-            r[3] = Some(traction_of(&res.solutions[1]));
+            r[0] = Some(traction_of(&res.solutions[at(0)]));
+            r[3] = Some(traction_of(&res.solutions[at(3)]));
             r
         },
-        coupling: traction_of(&res.solutions[2]),
-        body_rotation: res.body_rotation.map(|_| traction_of(&res.solutions[3])),
+        coupling: traction_of(&res.solutions[coupling_at]),
+        body_rotation: res.body_rotation.map(|_| traction_of(&res.solutions[body_at])),
         solutions: Vec::new(),
     };
     let by_traction_swim = if setup.relative_tail_rate {
@@ -340,6 +376,7 @@ pub fn free_swimming_in(
         dofs: (stokes.dofs().len(), stokes.free_dofs()),
         seconds: (t_factor, t1.elapsed().as_secs_f64()),
         solves: res.solutions.iter().map(|s| (s.stats.refinements, s.stats.residual)).collect(),
+        six_dof,
         flow,
         traction,
     })

@@ -188,3 +188,37 @@ fn uniform_refinement_keeps_the_standard_preset_near_one_percent() {
         100.0 * q
     );
 }
+
+/// The swimmer free in all six DOFs (`solver.motion = "free"`), B3* on the axis of channel 2 at
+/// the coarse preset: the grand resistance matrix is symmetric (Lorentz reciprocity) to 1e-9 and
+/// positive definite; the axial speed is the two-DOF one within 2 % (the lateral motion barely
+/// couples back); and turning the tail by 90 degrees turns the lateral velocity by 90 degrees with
+/// the same magnitude (the configuration is rotation invariant on the axis; only the mesh
+/// differs).
+#[test]
+fn the_six_dof_swimmer_has_a_symmetric_resistance_and_a_lateral_velocity_turning_with_the_tail() {
+    use helisim::swimming::{free_swimming_in, Setup, TailMotion};
+    let mut lateral = Vec::new();
+    for phase in [0.0, 90.0] {
+        let mut c = load("channel2-center", "B3*");
+        c.tail.phase_deg = phase;
+        let chi = c.tail.helix().handedness().chi();
+        let (m, _) = swimmer_mesh(&domain(&c), &sizes()).unwrap();
+        let setup = Setup { six_dof: true, ..Setup::default() };
+        let fs = free_swimming_in(&m, chi, TailMotion::RigidRotation, setup).unwrap();
+        let six = fs.six_dof.clone().expect("six-DOF state");
+        println!("B3* phase {phase}: two-DOF U* {:.5e}, six-DOF {:?}", fs.u_star, six);
+        assert!(six.asymmetry < 1e-9, "R asymmetric by {:.2e}", six.asymmetry);
+        assert!(six.smallest_eigenvalue_ratio > 0.0, "R not positive definite: {six:?}");
+        let u = six.velocity[0];
+        assert!(((u - fs.u_star) / fs.u_star).abs() < 0.02, "six-DOF U {u} against two-DOF {}", fs.u_star);
+        assert!((six.velocity[3] - fs.omega_star).abs() < 0.02 * fs.omega_star, "{six:?} {}", fs.omega_star);
+        lateral.push((six.velocity[1], six.velocity[2]));
+    }
+    let (a, b) = (lateral[0], lateral[1]);
+    let (ra, rb) = (a.0.hypot(a.1), b.0.hypot(b.1));
+    assert!(((ra - rb) / ra).abs() < 0.02, "lateral speeds {ra} and {rb}");
+    let turn = (b.1.atan2(b.0) - a.1.atan2(a.0)).to_degrees().rem_euclid(360.0);
+    let turn = turn.min(360.0 - turn);
+    assert!((turn - 90.0).abs() < 2.0, "the lateral velocity turned by {turn} degrees, not 90");
+}

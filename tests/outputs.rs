@@ -142,6 +142,12 @@ fn the_outputs_page_lists_every_record_field() {
         min_dihedral_deg: 0.0,
         max_dihedral_deg: 0.0,
         per_phase: Vec::new(),
+        six_dof: Some(helisim::record::SixDofRecord {
+            velocity_star: [0.0; 3],
+            rotation_star: [0.0; 3],
+            asymmetry: 0.0,
+            smallest_eigenvalue_ratio: 1.0,
+        }),
         warnings: Vec::new(),
     };
     let v = serde_json::to_value(&record).unwrap();

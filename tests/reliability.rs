@@ -89,6 +89,10 @@ fn geometry_the_mesher_cannot_mesh_is_refused_before_meshing() {
     assert!(e.contains("mesh.shell") && e.contains("rho kappa") && e.contains("false"), "{e}");
     Case::from_toml_str_for(&channel2(&[("tail.envelope_width", "0.1"), ("mesh.shell", "false")]), "ok", Uses::RUN)
         .unwrap();
+    // The six-DOF balance moves the tail rigidly: not with the travelling wave.
+    let e =
+        refused(&channel2(&[("solver.motion", "\"free\""), ("solver.tail_model", "\"travelling-wave\"")]), Uses::RUN);
+    assert!(e.contains("solver.motion") && e.contains("rigid"), "{e}");
     // The RFT has no mesh: the same offset is a valid RFT case.
     Case::from_toml_str_for(
         &channel2(&[("placement.offset", "0.3999"), ("rft.lauga.helix_axis_offset", "0")]),

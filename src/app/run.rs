@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use super::{Error, Result};
 use crate::case::{Case, TailModel};
-use crate::record::{PhaseRecord, RunRecord, SolveStats, Summary};
+use crate::record::{PhaseRecord, RunRecord, SixDofRecord, SolveStats, Summary};
 use crate::swimming::{FreeSwimming, TailMotion};
 
 /// Relative inlet-outlet flux imbalance above which a run warns: valid meshes balance to the
@@ -157,6 +157,12 @@ pub fn run(case: &Case, out: &Path, opts: &RunOptions) -> Result<RunOutcome> {
             max_dihedral_deg: m.max_dihedral_deg,
             min_curved_jacobian_ratio: m.min_curved_jacobian_ratio,
             target_misses: m.target_misses.clone(),
+            six_dof: fs.six_dof.as_ref().map(|x| SixDofRecord {
+                velocity_star: [x.velocity[0], x.velocity[1], x.velocity[2]],
+                rotation_star: [x.velocity[3], x.velocity[4], x.velocity[5]],
+                asymmetry: x.asymmetry,
+                smallest_eigenvalue_ratio: x.smallest_eigenvalue_ratio,
+            }),
         };
         let kept = (k == 0).then_some((built.mesh, built.record, fs));
         Ok(Phase { row, warnings, kept })
@@ -237,6 +243,7 @@ pub fn run(case: &Case, out: &Path, opts: &RunOptions) -> Result<RunOutcome> {
         mesh_file: case.mesh.file.clone(),
         min_dihedral_deg: min_dihedral,
         max_dihedral_deg: max_dihedral,
+        six_dof: six_dof_average(&per_phase),
         per_phase,
         warnings,
     };
@@ -254,8 +261,17 @@ pub fn run(case: &Case, out: &Path, opts: &RunOptions) -> Result<RunOutcome> {
 /// The line `run` prints for a record.
 pub fn summary_line(r: &RunRecord) -> String {
     let q = r.summary.q_star.map_or("-".to_string(), |q| format!("{q:.4e}"));
+    let six = r.six_dof.as_ref().map_or(String::new(), |s| {
+        let [ux, uy, uz] = s.velocity_star;
+        let [wx, wy, wz] = s.rotation_star;
+        format!(
+            "; free in six DOFs: U = ({ux:.4e}, {uy:.4e}, {uz:.4e}), W = ({wx:.4e}, {wy:.4e}, {wz:.4e}), \
+             R asymmetric by {:.1e}",
+            s.asymmetry
+        )
+    });
     format!(
-        "{}: U* = {:.5e} ({:.4e} m/s), Omega* = {:.5} ({:.4} Hz), Q* = {q}; {} tetrahedra, {} DOFs, {:.1} s, peak {:.0} MB",
+        "{}: U* = {:.5e} ({:.4e} m/s), Omega* = {:.5} ({:.4} Hz), Q* = {q}; {} tetrahedra, {} DOFs, {:.1} s, peak {:.0} MB{six}",
         r.summary.case,
         r.summary.u_star,
         r.summary.u_m_s,
@@ -413,4 +429,20 @@ fn write_vtk(
     let pvd = vtk::pvd(&[(0.0, 0, "flow.vtu".into()), (0.0, 1, "swimmer.vtu".into()), (0.0, 2, "channel.vtu".into())]);
     staging.write("run.pvd", pvd.as_bytes())?;
     Ok(())
+}
+
+/// The phases' six-DOF states averaged (velocities and rates), with the worst asymmetry and
+/// eigenvalue ratio of their resistance matrices; `None` without them.
+fn six_dof_average(phases: &[PhaseRecord]) -> Option<SixDofRecord> {
+    let all: Vec<&SixDofRecord> = phases.iter().map(|p| p.six_dof.as_ref()).collect::<Option<_>>()?;
+    let n = all.len() as f64;
+    let mean = |f: &dyn Fn(&SixDofRecord) -> [f64; 3]| -> [f64; 3] {
+        std::array::from_fn(|i| all.iter().map(|r| f(r)[i]).sum::<f64>() / n)
+    };
+    Some(SixDofRecord {
+        velocity_star: mean(&|r| r.velocity_star),
+        rotation_star: mean(&|r| r.rotation_star),
+        asymmetry: all.iter().map(|r| r.asymmetry).fold(0.0, f64::max),
+        smallest_eigenvalue_ratio: all.iter().map(|r| r.smallest_eigenvalue_ratio).fold(f64::INFINITY, f64::min),
+    })
 }

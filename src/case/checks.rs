@@ -99,6 +99,12 @@ pub const RULES: &[Rule] = &[
         check: tail_form_fits_the_model,
     },
     Rule {
+        text:
+            "the six-DOF balance (`solver.motion = \"free\"`) turns a rigid tail: `solver.tail_model = \"rigid-helix\"`",
+        uses: Uses::RUN,
+        check: six_dof_needs_a_rigid_tail,
+    },
+    Rule {
         text: "Lauga's coefficients need a wall distance above half the filament radius on the whole turn: \
                `channel.radius - rft.lauga.helix_axis_offset - tail.amplitude > tail.filament_radius / 2`",
         uses: Uses::RFT,
@@ -379,6 +385,17 @@ fn shell_fits_the_bends(c: &Case, _: Uses) -> Result<(), CaseError> {
             format!("false for this tail ({e})"),
         )),
     }
+}
+
+fn six_dof_needs_a_rigid_tail(c: &Case, _: Uses) -> Result<(), CaseError> {
+    if c.solver.motion == super::Motion::Free && c.solver.tail_model != super::TailModel::RigidHelix {
+        return Err(CaseError::range(
+            "solver.motion",
+            "\"free\"",
+            "\"axial\" with solver.tail_model = \"travelling-wave\" (the six-DOF balance moves the tail rigidly with the swimmer)",
+        ));
+    }
+    Ok(())
 }
 
 fn lauga_wall_distance(c: &Case, _: Uses) -> Result<(), CaseError> {

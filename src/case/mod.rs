@@ -627,6 +627,18 @@ pub struct SolverSettings {
     /// What `fluid.frequency` prescribes: the tail's rotation in the lab frame, or relative to the
     /// body (the motor's).
     pub tail_rate: TailRate,
+    /// The degrees of freedom `run` balances.
+    pub motion: Motion,
+}
+
+/// The degrees of freedom of `run`'s balance (`solver.motion`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Motion {
+    /// The thesis' two: along and about the swimmer's axis.
+    Axial,
+    /// Those two, and beside them the swimmer free in all six (lateral velocities, tilting rates).
+    Free,
 }
 
 /// The frame of the prescribed tail rate (`solver.tail_rate`).

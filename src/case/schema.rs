@@ -332,6 +332,7 @@ pub const FIELDS: &[Field] = &[
     f("solver.tail_model", K::Choice(&["rigid-helix", "travelling-wave"]), "", D::Text("rigid-helix"), R::Any, FEM, "tail kinematics: rigid rotation of the helix, or the thesis' travelling wave on a cylinder"),
     f("solver.phases", K::Integer, "", D::Integer(8), R::Integers(1, 360), Uses::RUN, "tail phases averaged over a revolution off the channel axis"),
     hidden(f("solver.tail_rate", K::Choice(&["lab", "relative"]), "", D::Text("lab"), R::Any, Uses::RUN.or(Uses::ALE), "fluid.frequency is the tail's rotation in the lab frame (as the experiments measured it), or relative to the body (as the motor imposes it)")),
+    hidden(f("solver.motion", K::Choice(&["axial", "free"]), "", D::Text("axial"), R::Any, Uses::RUN, "the thesis' two degrees of freedom (along and about the axis), or in addition the swimmer free in all six, reported beside them (four more unit problems)")),
     f("ale.motion", K::Choice(&["wave", "rigid-rotation"]), "", D::Text("wave"), R::Any, Uses::ALE, "mesh motion: the thesis' deformed straight cylinder, or the whole mesh turning with the tail"),
     f("ale.steps_per_revolution", K::Integer, "", D::Integer(16), R::Integers(4, 100_000), Uses::ALE, "time steps per tail revolution"),
     f("ale.revolutions", K::Number, "revolutions", D::Number(1.5), R::AboveUpTo(0.0, 1000.0), Uses::ALE, "tail revolutions simulated from rest"),

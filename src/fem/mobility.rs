@@ -19,6 +19,13 @@
 //! problem.
 //!
 //! **Free motion** on any subset `S` of the six DOFs ([`free_motion`]): `R_SS V_S = -c_S omega`.
+//!
+//! **The swimmer free in all six DOFs** ([`Resistance::six_dof_swimming`]): the whole swimmer
+//! moves rigidly at `V = [U; W]` and the tail turns on top of it at `w_rel` about the swimmer's
+//! axis; force and torque vanish, `R V + c w_rel = 0`. With the tail's rate `w_t` prescribed in
+//! the lab frame, `w_rel = w_t - W_x`, so `(R - c e_4^T) V = -c w_t`; with the rate prescribed
+//! relative to the body (the motor's), `R V = -c w_t`. Restricted to `U_x` and `W_x` this is
+//! the thesis' two-DOF balance.
 
 use meshing::mesh::{markers, Marker};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
@@ -280,6 +287,29 @@ impl Resistance {
             unit: [a, b, c],
             relative,
         })
+    }
+
+    /// The swimmer free in all six DOFs with the tail at `tail_rate` (lab frame, or relative to
+    /// the body with `relative`): `V = [U; W]` about [`Self::origin`], in the swimmer's axes.
+    /// Needs the six rigid columns; `None` if one is missing or the system is singular.
+    pub fn six_dof_swimming(&self, tail_rate: f64, relative: bool) -> Option<[f64; 6]> {
+        let mut a = Matrix6::zeros();
+        for j in 0..6 {
+            let l = self.rigid[j]?.total();
+            for i in 0..6 {
+                a[(i, j)] = l[i];
+            }
+        }
+        let c = self.coupling.total();
+        if !relative {
+            // The tail's relative rate w_t - W_x: the coupling's load moves to the W_x column.
+            for i in 0..6 {
+                a[(i, 3)] -= c[i];
+            }
+        }
+        let b = Vector6::from_fn(|i, _| -tail_rate * c[i]);
+        let v = a.lu().solve(&b)?;
+        v.iter().all(|x| x.is_finite()).then(|| std::array::from_fn(|i| v[i]))
     }
 
     /// The weights of the unit solutions ([`Self::solutions`]) that superpose to the swimming
