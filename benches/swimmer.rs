@@ -1,12 +1,13 @@
 //! Criterion benches of the swimmer pipeline (docs/performance.md): meshing B3 in channel 1 at
-//! the coarse and standard presets, and a whole free-swimming solve at the coarse preset
-//! (`HELISIM_BENCH_SOLVE=1`; about 30 s per sample).
+//! the coarse and standard presets, and a whole free-swimming solve at the coarse preset, with
+//! the thesis' two degrees of freedom and with all six (`HELISIM_BENCH_SOLVE=1`; 5-10 s per
+//! sample).
 //!
 //! `cargo bench --bench swimmer`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use helisim::case::Case;
-use helisim::swimming::{domain, free_swimming};
+use helisim::swimming::{domain, free_swimming, free_swimming_in, Setup, TailMotion};
 use meshing::swimmer::{swimmer_mesh, MeshSizes, Preset};
 
 fn b3() -> Case {
@@ -26,6 +27,10 @@ fn bench(c: &mut Criterion) {
         let (mesh, _) = swimmer_mesh(&d, &MeshSizes::preset(Preset::Coarse)).unwrap();
         g.bench_function("free swimming B3 coarse (factorisation + 3 solves)", |b| {
             b.iter(|| free_swimming(&mesh, 1.0).unwrap())
+        });
+        let six = Setup { six_dof: true, ..Setup::default() };
+        g.bench_function("free swimming B3 coarse, six DOFs (factorisation + 7 solves)", |b| {
+            b.iter(|| free_swimming_in(&mesh, 1.0, TailMotion::RigidRotation, six).unwrap())
         });
     }
     g.finish();

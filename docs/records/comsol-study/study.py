@@ -25,6 +25,8 @@ READINGS = [
     ('travelling wave', [('solver', 'tail_model', '"travelling-wave"')]),
     ('closed ends', [('channel', 'ends', '"closed"')]),
     ('swimmer 5 from the inlet', [('placement', 'axial', '-15.6')]),
+    ("channel 30 long (the experiments' tube)", [('channel', 'length', '30.0')]),
+    ('channel 100 long', [('channel', 'length', '100.0')]),
     ('tail rate relative to the body', [('solver', 'tail_rate', '"relative"')]),
     ('body 3.21 long in all', [('body', 'cylinder_length', '2.42')]),
     ('tail 4.8 along the wire', [('tail', 'length_is', '"arc"')]),
