@@ -201,7 +201,7 @@ pub enum Command {
     },
     /// Run the finite-element verification problems (manufactured solutions, Poiseuille flow,
     /// Haberman–Sayre, rotating spheres, Brenner's sphere approaching a wall) and print computed
-    /// against exact; exit status 1 if one fails (about a minute).
+    /// against exact; exit status 1 if one fails (about two minutes on 2 cores).
     Validate {
         /// Print a JSON array instead of the table.
         #[arg(long)]

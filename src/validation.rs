@@ -397,30 +397,67 @@ pub fn sphere_near_wall(h: f64, far: f64, n: usize, layers: usize, open_far: boo
     (-fr[0] / (6.0 * PI), stokes.dofs().len())
 }
 
-/// The bipolar coordinates `alpha` of the near-wall checks: `h / a = cosh(alpha)` = 1.1276,
-/// 1.5431, 2.3524, Brenner's `lambda` = 9.2518, 3.0361, 1.8375.
-pub const NEAR_WALL_ALPHAS: [f64; 3] = [0.5, 1.0, 1.5];
+/// One near-wall check: the sphere's centre `h` from the wall (in radii), the cells per cube
+/// face, and the tolerance against Brenner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearWall {
+    /// Centre-to-wall distance over the radius.
+    pub h: f64,
+    /// Cells per cube face of the mesh.
+    pub cells: usize,
+    /// Relative tolerance against Brenner's drag.
+    pub tolerance: f64,
+}
+
+/// The near-wall checks of `helisim validate`: Brenner's tabulated gaps `h / a = cosh(alpha)`,
+/// `alpha` = 0.5, 1, 1.5 (`lambda` = 9.2518, 3.0361, 1.8375) within 1 %, and two gaps of the
+/// lubrication range, a/20 (1 %) and a/50 (2 %, with 10 cells per face: the error falls as the
+/// square of the cell size, -2.0 % with 8 cells in a ball of 10a, -1.3 % with 10).
+pub const NEAR_WALL: [NearWall; 5] = [
+    NearWall { h: 1.1276259652063807, cells: 8, tolerance: 1e-2 },
+    NearWall { h: 1.5430806348152437, cells: 8, tolerance: 1e-2 },
+    NearWall { h: 2.352409615243247, cells: 8, tolerance: 1e-2 },
+    NearWall { h: 1.05, cells: 8, tolerance: 1e-2 },
+    NearWall { h: 1.02, cells: 10, tolerance: 2e-2 },
+];
 
 /// Radius of the fluid ball around the sphere of the near-wall checks, in sphere radii: with a
 /// traction-free instead of a no-slip far boundary `lambda` at `h / a = 1.5431` moves by 2e-4.
 pub const NEAR_WALL_FAR: f64 = 20.0;
 
-/// The sphere approaching a plane wall against Brenner's exact drag (1 %), at each `alpha`
-/// (`h / a = cosh(alpha)`), 8 x 8 cells per cube face and 16 layers; and, at the second, the drag
-/// with a traction-free far boundary (reported: the far boundary's effect).
-pub fn sphere_near_wall_checks(alphas: &[f64]) -> Vec<Check> {
+/// Cox & Brenner's (1967) lubrication limit of Brenner's drag for a gap `delta = h - a`:
+/// `lambda = a / delta + (1/5) ln(a / delta) + 0.971264 + O(delta ln delta)`.
+pub fn cox_brenner(delta_over_a: f64) -> f64 {
+    1.0 / delta_over_a + 0.2 * (1.0 / delta_over_a).ln() + 0.971264
+}
+
+/// The sphere approaching a plane wall against Brenner's exact drag, for each of `cases`
+/// (16 layers); and, at `h / a = 1.5431`, the drag with a traction-free far boundary
+/// (reported: the far boundary's effect).
+pub fn sphere_near_wall_checks(cases: &[NearWall]) -> Vec<Check> {
     let mut out = Vec::new();
-    for (i, &alpha) in alphas.iter().enumerate() {
-        let h = alpha.cosh();
+    for c in cases {
         let t0 = Instant::now();
-        let (k, dofs) = sphere_near_wall(h, NEAR_WALL_FAR, 8, 16, false);
+        let (k, dofs) = sphere_near_wall(c.h, NEAR_WALL_FAR, c.cells, 16, false);
         let s = t0.elapsed().as_secs_f64();
-        let exact = brenner(h).expect("h > a");
-        let problem = format!("sphere approaching a plane wall, h/a={h:.4} (fluid ball of radius {NEAR_WALL_FAR}a)");
-        out.push(Check::error(&problem, "drag lambda (Brenner 1961)", k, exact, 1e-2, dofs, s));
-        if i == 1 {
+        let exact = brenner(c.h).expect("h > a");
+        let problem = format!(
+            "sphere approaching a plane wall, h/a={:.4} ({} cells per cube face, fluid ball of radius {NEAR_WALL_FAR}a)",
+            c.h, c.cells
+        );
+        out.push(Check::error(&problem, "drag lambda (Brenner 1961)", k, exact, c.tolerance, dofs, s));
+        if c.h < 1.1 {
+            out.push(Check::report(
+                &problem,
+                "Cox-Brenner lubrication limit of lambda",
+                cox_brenner(c.h - 1.0),
+                0,
+                0.0,
+            ));
+        }
+        if (c.h - 1.5430806348152437).abs() < 1e-12 {
             let t0 = Instant::now();
-            let (open, dofs) = sphere_near_wall(h, NEAR_WALL_FAR, 8, 16, true);
+            let (open, dofs) = sphere_near_wall(c.h, NEAR_WALL_FAR, c.cells, 16, true);
             let s = t0.elapsed().as_secs_f64();
             out.push(Check::report(&problem, "drag lambda, traction-free far boundary", open, dofs, s));
             out.push(Check::report(&problem, "lambda no-slip / traction-free far boundary", k / open, dofs, s));
@@ -495,7 +532,7 @@ pub fn all_checks() -> Vec<Check> {
     out.extend(poiseuille(8).0);
     out.extend(sphere_in_tube_checks());
     out.extend(rotating_sphere().0);
-    out.extend(sphere_near_wall_checks(&NEAR_WALL_ALPHAS));
+    out.extend(sphere_near_wall_checks(&NEAR_WALL));
     out
 }
 

@@ -82,13 +82,18 @@ fn brenners_series_gives_his_tabulated_drags() {
     let b = validation::brenner(100.0).unwrap();
     assert!((b - (1.0 + x + x * x)).abs() < 1e-5, "{b}");
     assert!(validation::brenner(1.0).is_none() && validation::brenner(f64::NAN).is_none());
+    // Close to the wall, Cox & Brenner's lubrication expansion (its error O(delta ln delta)).
+    for delta in [0.05, 0.02, 0.01] {
+        let (b, cb) = (validation::brenner(1.0 + delta).unwrap(), validation::cox_brenner(delta));
+        assert!((b - cb).abs() < 0.05 * delta * (1.0 / delta).ln() * b, "gap {delta}: Brenner {b}, Cox-Brenner {cb}");
+    }
 }
 
 /// A sphere approaching a plane wall has Brenner's drag within 1 % at the two nearest gaps of
 /// `helisim validate` (h/a 1.1276, 1.5431); the far boundary moves it by less than a fifth of that.
 #[test]
 fn a_sphere_approaching_a_wall_has_brenners_drag() {
-    let checks = validation::sphere_near_wall_checks(&validation::NEAR_WALL_ALPHAS[..2]);
+    let checks = validation::sphere_near_wall_checks(&validation::NEAR_WALL[..2]);
     for c in &checks {
         eprintln!("{} {}: {:.5} (exact {:?})", c.problem, c.quantity, c.computed, c.exact);
     }
