@@ -407,6 +407,8 @@ pub struct NearWall {
     pub cells: usize,
     /// Relative tolerance against Brenner's drag.
     pub tolerance: f64,
+    /// Also solve with a traction-free far boundary (reported: the truncation's effect).
+    pub far_boundary_study: bool,
 }
 
 /// The near-wall checks of `helisim validate`: Brenner's tabulated gaps `h / a = cosh(alpha)`,
@@ -414,11 +416,11 @@ pub struct NearWall {
 /// lubrication range, a/20 (1 %) and a/50 (2 %, with 10 cells per face: the error falls as the
 /// square of the cell size, -2.0 % with 8 cells in a ball of 10a, -1.3 % with 10).
 pub const NEAR_WALL: [NearWall; 5] = [
-    NearWall { h: 1.1276259652063807, cells: 8, tolerance: 1e-2 },
-    NearWall { h: 1.5430806348152437, cells: 8, tolerance: 1e-2 },
-    NearWall { h: 2.352409615243247, cells: 8, tolerance: 1e-2 },
-    NearWall { h: 1.05, cells: 8, tolerance: 1e-2 },
-    NearWall { h: 1.02, cells: 10, tolerance: 2e-2 },
+    NearWall { h: 1.1276259652063807, cells: 8, tolerance: 1e-2, far_boundary_study: false },
+    NearWall { h: 1.5430806348152437, cells: 8, tolerance: 1e-2, far_boundary_study: true },
+    NearWall { h: 2.352409615243247, cells: 8, tolerance: 1e-2, far_boundary_study: false },
+    NearWall { h: 1.05, cells: 8, tolerance: 1e-2, far_boundary_study: false },
+    NearWall { h: 1.02, cells: 10, tolerance: 2e-2, far_boundary_study: false },
 ];
 
 /// Radius of the fluid ball around the sphere of the near-wall checks, in sphere radii: with a
@@ -432,8 +434,7 @@ pub fn cox_brenner(delta_over_a: f64) -> f64 {
 }
 
 /// The sphere approaching a plane wall against Brenner's exact drag, for each of `cases`
-/// (16 layers); and, at `h / a = 1.5431`, the drag with a traction-free far boundary
-/// (reported: the far boundary's effect).
+/// (16 layers); and, where a case asks for it, the drag with a traction-free far boundary.
 pub fn sphere_near_wall_checks(cases: &[NearWall]) -> Vec<Check> {
     let mut out = Vec::new();
     for c in cases {
@@ -455,7 +456,7 @@ pub fn sphere_near_wall_checks(cases: &[NearWall]) -> Vec<Check> {
                 0.0,
             ));
         }
-        if (c.h - 1.5430806348152437).abs() < 1e-12 {
+        if c.far_boundary_study {
             let t0 = Instant::now();
             let (open, dofs) = sphere_near_wall(c.h, NEAR_WALL_FAR, c.cells, 16, true);
             let s = t0.elapsed().as_secs_f64();

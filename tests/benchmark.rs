@@ -1,7 +1,7 @@
 //! The overnight benchmark and the studies around it: `helisim benchmark`, resume by fingerprint,
 //! parameter grids, `compare` keeping every series, and the sign conventions of the references.
 
-use crate::util::{case_path, helisim, tempdir, with_fields};
+use crate::util::{case_path, helisim, tempdir, write_cheap_case};
 
 fn csv_rows(path: &std::path::Path) -> Vec<std::collections::BTreeMap<String, String>> {
     let mut rd = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -124,22 +124,10 @@ fn an_unknown_set_or_case_names_what_exists() {
     assert!(err.contains("Z9") && err.contains("B3*"), "{err}");
 }
 
-/// A cheap centre case (coarse, a 12-long channel, no VTK).
-fn cheap(dir: &std::path::Path) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(case_path("channel1-center", "B3")).unwrap();
-    let p = dir.join("B3.toml");
-    std::fs::write(
-        &p,
-        with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")]),
-    )
-    .unwrap();
-    p
-}
-
 #[test]
 fn sweep_recomputes_a_result_of_other_settings_and_says_so() {
     let dir = tempdir();
-    let case = cheap(dir.path());
+    let case = write_cheap_case(dir.path());
     let out = dir.path().join("out");
     let o = helisim(&["sweep", case.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

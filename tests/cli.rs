@@ -1,6 +1,6 @@
 //! The command line: outputs, exit codes, and that bad input writes nothing.
 
-use crate::util::{case_path, helisim, tempdir, with_fields, MINIMAL_CASE};
+use crate::util::{case_path, cheap_case, helisim, tempdir, with_fields, MINIMAL_CASE};
 
 #[test]
 fn rft_json_has_the_documented_keys() {
@@ -125,7 +125,7 @@ fn sweep_skips_a_complete_result_of_the_same_settings_and_continues_past_a_faili
     let dir = crate::util::tempdir();
     let cases = dir.path().join("cases");
     std::fs::create_dir_all(&cases).unwrap();
-    std::fs::write(cases.join("B3.toml"), cheap_case("channel1-center")).unwrap();
+    std::fs::write(cases.join("B3.toml"), cheap_case("channel1-center", &[])).unwrap();
     let out = dir.path().join("out");
     let first = crate::util::helisim(&["sweep", cases.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
@@ -135,7 +135,7 @@ fn sweep_skips_a_complete_result_of_the_same_settings_and_continues_past_a_faili
     let msh = dir.path().join("half.msh");
     std::fs::write(&msh, "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 10 1 10\n3 1 0 10\n1\n").unwrap();
     let bad = with_fields(
-        &cheap_case("channel1-center"),
+        &cheap_case("channel1-center", &[]),
         &[("case.name", "\"B2\""), ("mesh.file", &format!("{:?}", msh.to_str().unwrap()))],
     );
     std::fs::write(cases.join("B2.toml"), bad).unwrap();
@@ -283,17 +283,9 @@ fn ale_rejects_an_out_of_range_override_before_meshing() {
     assert!(!out.exists());
 }
 
-/// A thesis case made cheap: the coarse preset in a 12-long channel, no VTK; it runs in a few
-/// seconds. The numbers are not the thesis' (the channel is short); the tests that use it
-/// compare runs with each other.
-pub fn cheap_case(set: &str) -> String {
-    let text = std::fs::read_to_string(crate::util::case_path(set, "B3")).unwrap();
-    with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")])
-}
-
 /// Two cheap centre cases in `dir`, B3 and a copy named B4.
 fn write_cheap_cases(dir: &std::path::Path) {
-    let cheap = cheap_case("channel1-center");
+    let cheap = cheap_case("channel1-center", &[]);
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(dir.join("B3.toml"), &cheap).unwrap();
     std::fs::write(dir.join("B4.toml"), with_fields(&cheap, &[("case.name", "\"B4\"")])).unwrap();
@@ -368,7 +360,7 @@ fn sweep_side_by_side_finishes_with_the_one_at_a_time_numbers() {
 fn off_centre_record_reports_the_worst_mesh_over_its_phases() {
     let dir = crate::util::tempdir();
     let case = dir.path().join("B3.toml");
-    std::fs::write(&case, cheap_case("channel1-offcenter")).unwrap();
+    std::fs::write(&case, cheap_case("channel1-offcenter", &[])).unwrap();
     let out = dir.path().join("out");
     // Five phases: on this mesh the ones at 72 and 288 degrees have worse angles than the first.
     let args = ["run", case.to_str().unwrap(), "--phases", "5", "--json", "--out", out.to_str().unwrap()];
@@ -425,7 +417,7 @@ fn run_on_a2_with_the_coarser_shell_keeps_its_flux() {
 fn off_centre_phases_side_by_side_give_the_one_at_a_time_numbers() {
     let dir = crate::util::tempdir();
     let case = dir.path().join("B3.toml");
-    std::fs::write(&case, cheap_case("channel1-offcenter")).unwrap();
+    std::fs::write(&case, cheap_case("channel1-offcenter", &[])).unwrap();
     let mut rows = Vec::new();
     for jobs in ["1", "2"] {
         let out = dir.path().join(format!("out{jobs}"));

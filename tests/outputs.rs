@@ -2,7 +2,7 @@
 //! which `.ci/run` installs), the records against the outputs page, the case-file reference page
 //! against the schema, and the command line's grammar.
 
-use crate::util::{case_path, helisim, repo, tempdir, with_fields};
+use crate::util::{case_path, helisim, repo, tempdir, with_fields, write_cheap_case};
 
 /// Run a Python script with the `vtk` package; `None` when it is missing outside CI (in CI it must
 /// be there: `.ci/run` installs it).
@@ -184,7 +184,7 @@ fn every_command_takes_the_shared_options() {
     }
     let help = String::from_utf8_lossy(&helisim(&["--help"]).stdout).to_string();
     assert!(help.contains("Exit status") && help.contains("2 for bad input"), "{help}");
-    assert!(!help.contains("this project's") && !help.contains("session"), "{help}");
+    assert!(!help.contains("this project's") && !help.contains("2-core machine"), "{help}");
 }
 
 #[test]
@@ -227,13 +227,7 @@ fn cases_refuses_to_overwrite_case_files_without_force() {
 #[test]
 fn terminal_output_has_no_debug_formatting() {
     let dir = tempdir();
-    let text = std::fs::read_to_string(case_path("channel1-center", "B3")).unwrap();
-    let case = dir.path().join("B3.toml");
-    std::fs::write(
-        &case,
-        with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")]),
-    )
-    .unwrap();
+    let case = write_cheap_case(dir.path());
     let out = dir.path().join("s");
     let o = helisim(&["sweep", case.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));

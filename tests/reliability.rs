@@ -3,7 +3,7 @@
 
 use helisim::case::{Case, CaseError, Uses};
 
-use crate::util::{case_path, helisim, tempdir, with_fields, MINIMAL_CASE};
+use crate::util::{case_path, helisim, tempdir, with_fields, write_cheap_case, MINIMAL_CASE};
 
 fn refused(text: &str, uses: Uses) -> String {
     match Case::from_toml_str_for(text, "bad.toml", uses) {
@@ -40,13 +40,7 @@ fn two_cases_of_one_set_and_name_in_a_sweep_are_refused_before_anything_runs() {
 #[test]
 fn an_interrupted_result_is_redone_not_skipped() {
     let dir = tempdir();
-    let text = std::fs::read_to_string(case_path("channel1-center", "B3")).unwrap();
-    let case = dir.path().join("B3.toml");
-    std::fs::write(
-        &case,
-        with_fields(&text, &[("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")]),
-    )
-    .unwrap();
+    let case = write_cheap_case(dir.path());
     let out = dir.path().join("out");
     let b3 = out.join("channel1-center").join("B3");
     std::fs::create_dir_all(&b3).unwrap();

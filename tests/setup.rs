@@ -4,13 +4,10 @@
 
 use helisim::case::{Case, Uses};
 
-use crate::util::{case_path, helisim, tempdir, with_fields};
+use crate::util::{cheap_case, helisim, tempdir};
 
 fn cheap(fields: &[(&str, &str)]) -> String {
-    let text = std::fs::read_to_string(case_path("channel1-center", "B3")).unwrap();
-    let mut all = vec![("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")];
-    all.extend_from_slice(fields);
-    with_fields(&text, &all)
+    cheap_case("channel1-center", fields)
 }
 
 fn run(text: &str) -> serde_json::Value {

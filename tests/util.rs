@@ -52,6 +52,23 @@ amplitude = 0.2
 wavelength = 1.6
 "#;
 
+/// A thesis case made cheap: B3 of `set` at the coarse preset in a 12-long channel, without VTK,
+/// and `fields` set on top ([`with_fields`]); it runs in a few seconds. Its numbers are not the
+/// thesis' (the channel is short): the tests that use it compare runs with each other.
+pub fn cheap_case(set: &str, fields: &[(&str, &str)]) -> String {
+    let text = std::fs::read_to_string(case_path(set, "B3")).unwrap();
+    let mut all = vec![("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")];
+    all.extend_from_slice(fields);
+    with_fields(&text, &all)
+}
+
+/// [`cheap_case`] of channel 1's centre set written to `dir/B3.toml`.
+pub fn write_cheap_case(dir: &Path) -> PathBuf {
+    let p = dir.join("B3.toml");
+    std::fs::write(&p, cheap_case("channel1-center", &[])).unwrap();
+    p
+}
+
 /// `text` (a case file) with each `(key, value)` set: a dotted key and a TOML value as written
 /// in a file (`("mesh.tail_size", "0.2")`, `("case.name", "\"B4\"")`).
 pub fn with_fields(text: &str, fields: &[(&str, &str)]) -> String {

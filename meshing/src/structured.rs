@@ -221,6 +221,45 @@ pub fn cubed_sphere(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (pts, tris)
 }
 
+/// The point of the shell's map at direction `d` and layer parameter `t` in [0, 1]:
+/// `a (outer(d) / a)^t d`.
+fn shell_point(a: f64, outer: &impl Fn([f64; 3]) -> f64, d: [f64; 3], t: f64) -> [f64; 3] {
+    let r = a * (outer(d) / a).powf(t);
+    [d[0] * r, d[1] * r, d[2] * r]
+}
+
+/// Whether `p` lies on the sphere of radius `a` about the origin.
+fn on_sphere(p: &[f64; 3], a: f64) -> bool {
+    ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - a).abs() < 1e-9 * a
+}
+
+/// The straight mesh of a radial shell.
+struct ShellVertices {
+    /// The cubed sphere's directions (vertex `v` lies on ray `v % dirs.len()`).
+    dirs: Vec<[f64; 3]>,
+    /// The `layers + 1` copies of the directions along the rays, layer by layer.
+    points: Vec<[f64; 3]>,
+    /// Three tetrahedra per prism between neighbouring layers.
+    tets: Vec<[u32; 4]>,
+}
+
+fn shell_vertices(a: f64, outer: &impl Fn([f64; 3]) -> f64, n: usize, layers: usize) -> ShellVertices {
+    let (dirs, tris) = cubed_sphere(n);
+    let nv = dirs.len() as u32;
+    let points = (0..=layers)
+        .flat_map(|k| dirs.iter().map(move |&d| (d, k as f64 / layers as f64)))
+        .map(|(d, t)| shell_point(a, outer, d, t))
+        .collect();
+    let mut tets = Vec::new();
+    for l in 0..layers as u32 {
+        for t in &tris {
+            let b = [t[0] + l * nv, t[1] + l * nv, t[2] + l * nv];
+            tets.extend(split_prism([b[0], b[1], b[2], b[0] + nv, b[1] + nv, b[2] + nv]));
+        }
+    }
+    ShellVertices { dirs, points, tets }
+}
+
 /// The region between the sphere of radius `a` (centre at the origin) and an outer boundary that
 /// every ray from the centre crosses once, at distance `outer(direction)`: `n x n` cells per
 /// cube face, `layers` radial layers spaced geometrically, `r_k = a (outer / a)^(k / layers)`, so
@@ -235,28 +274,11 @@ pub fn radial_shell(
     mark: impl Fn([[f64; 3]; 3]) -> Marker,
     project: impl Fn(Marker, [f64; 3], [[f64; 3]; 2]) -> [f64; 3],
 ) -> Result<TetMesh, MeshError> {
-    let (dirs, tris) = cubed_sphere(n);
-    let nv = dirs.len() as u32;
-    let mut pts = Vec::new();
-    for k in 0..=layers {
-        let t = k as f64 / layers as f64;
-        for d in &dirs {
-            let r = a * (outer(*d) / a).powf(t);
-            pts.push([d[0] * r, d[1] * r, d[2] * r]);
-        }
-    }
-    let mut tets = Vec::new();
-    for l in 0..layers as u32 {
-        for t in &tris {
-            let b = [t[0] + l * nv, t[1] + l * nv, t[2] + l * nv];
-            tets.extend(split_prism([b[0], b[1], b[2], b[0] + nv, b[1] + nv, b[2] + nv]));
-        }
-    }
-    let on_sphere = |p: &[f64; 3]| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - a).abs() < 1e-9 * a;
+    let shell = shell_vertices(a, &outer, n, layers);
     TetMesh::from_linear(
-        pts,
-        tets,
-        |f| if f.iter().all(on_sphere) { markers::BODY } else { mark(f) },
+        shell.points,
+        shell.tets,
+        |f| if f.iter().all(|p| on_sphere(p, a)) { markers::BODY } else { mark(f) },
         |m, p, ends| {
             if m == markers::BODY {
                 let q = normalize(p);
@@ -281,36 +303,21 @@ pub fn radial_shell_mapped(
     layers: usize,
     mark: impl Fn([[f64; 3]; 3]) -> Marker,
 ) -> Result<TetMesh, MeshError> {
-    let (dirs, tris) = cubed_sphere(n);
+    let ShellVertices { dirs, points, tets } = shell_vertices(a, &outer, n, layers);
     let nv = dirs.len() as u32;
-    let ray = |d: [f64; 3], t: f64| {
-        let r = a * (outer(d) / a).powf(t);
-        d.map(|x| x * r)
-    };
-    let pts: Vec<[f64; 3]> = (0..=layers)
-        .flat_map(|k| dirs.iter().map(move |&d| (d, k as f64 / layers as f64)))
-        .map(|(d, t)| ray(d, t))
-        .collect();
-    let mut tets = Vec::new();
-    for l in 0..layers as u32 {
-        for t in &tris {
-            let b = [t[0] + l * nv, t[1] + l * nv, t[2] + l * nv];
-            tets.extend(split_prism([b[0], b[1], b[2], b[0] + nv, b[1] + nv, b[2] + nv]));
-        }
-    }
-    let on_sphere = |p: &[f64; 3]| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - a).abs() < 1e-9 * a;
     let mut mesh = TetMesh::from_linear_unchecked(
-        pts,
+        points,
         tets,
-        |f| if f.iter().all(on_sphere) { markers::BODY } else { mark(f) },
+        |f| if f.iter().all(|p| on_sphere(p, a)) { markers::BODY } else { mark(f) },
         |_, p, _| p,
     )?;
-    for q in mesh.tets.clone() {
+    for t in 0..mesh.tets.len() {
+        let q = mesh.tets[t];
         for (k, &(u, v)) in crate::p2::TET_EDGES.iter().enumerate() {
             let (u, v) = (q[u], q[v]);
             let d = normalize([0, 1, 2].map(|i| dirs[(u % nv) as usize][i] + dirs[(v % nv) as usize][i]));
-            let t = (u / nv + v / nv) as f64 / (2 * layers) as f64;
-            mesh.points[q[4 + k] as usize] = ray(d, t);
+            let layer = (u / nv + v / nv) as f64 / (2 * layers) as f64;
+            mesh.points[q[4 + k] as usize] = shell_point(a, &outer, d, layer);
         }
     }
     mesh.curved.iter_mut().for_each(|c| *c = true);

@@ -293,23 +293,15 @@ impl Resistance {
     /// the body with `relative`): `V = [U; W]` about [`Self::origin`], in the swimmer's axes.
     /// Needs the six rigid columns; `None` if one is missing or the system is singular.
     pub fn six_dof_swimming(&self, tail_rate: f64, relative: bool) -> Option<[f64; 6]> {
-        let mut a = Matrix6::zeros();
-        for j in 0..6 {
-            let l = self.rigid[j]?.total();
-            for i in 0..6 {
-                a[(i, j)] = l[i];
-            }
-        }
-        let c = self.coupling.total();
+        let mut r = self.matrix()?;
+        let c = self.coupling_column();
         if !relative {
-            // The tail's relative rate w_t - W_x: the coupling's load moves to the W_x column.
-            for i in 0..6 {
-                a[(i, 3)] -= c[i];
-            }
+            // The tail's relative rate is w_t - W_x: its coupling moves into the W_x column.
+            let shifted = r.column(3) - c;
+            r.set_column(3, &shifted);
         }
-        let b = Vector6::from_fn(|i, _| -tail_rate * c[i]);
-        let v = a.lu().solve(&b)?;
-        v.iter().all(|x| x.is_finite()).then(|| std::array::from_fn(|i| v[i]))
+        let active: [f64; 6] = std::array::from_fn(|i| -tail_rate * c[i]);
+        free_motion(&r, &active, &[0, 1, 2, 3, 4, 5]).filter(|v| v.iter().all(|x| x.is_finite()))
     }
 
     /// The weights of the unit solutions ([`Self::solutions`]) that superpose to the swimming
