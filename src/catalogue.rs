@@ -66,6 +66,7 @@ fn thesis_case(name: &str, set: CaseSet, b_mm: f64, lambda_mm: f64, f_hz: f64, n
             },
             ..Default::default()
         },
+        dynamics: crate::case::DynamicsSettings::default(),
         output: OutputSettings::default(),
     }
 }

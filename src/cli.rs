@@ -166,6 +166,37 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The swimmer's path through the channel: a quasi-steady Stokes configuration per time
+    /// step, the swimmer free along, across and about the channel's axis under its weight less
+    /// its buoyancy (`[dynamics]`), its axis held along the channel's.
+    ///
+    /// Each step meshes the swimmer where it is, solves the seven unit problems (six rigid
+    /// motions and the tail) on one factorisation and advances the position by Adams–Bashforth;
+    /// a step that would bring the swimmer within 0.04 of the wall is cut there. Writes
+    /// trajectory.csv, resistance.jsonl (the 6x6 matrix and the tail's coupling column per step),
+    /// trajectory.pvd with the swimmer's surface per step (ParaView), trajectory-section.png and
+    /// trajectory-side.png, and checkpoint.json after every step (--restart continues from it).
+    Trajectory {
+        /// Case file.
+        case: PathBuf,
+        /// Output folder (default out/trajectory/<set>/<robot>).
+        #[arg(long, short = 'o')]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        mesh: MeshOverrides,
+        /// Override `dynamics.revolutions`.
+        #[arg(long)]
+        revolutions: Option<f64>,
+        /// Override `dynamics.steps_per_revolution`.
+        #[arg(long)]
+        steps_per_revolution: Option<u32>,
+        /// Continue from the output folder's checkpoint.
+        #[arg(long)]
+        restart: bool,
+        /// Run even where the memory estimate says a step cannot fit.
+        #[arg(long)]
+        force: bool,
+    },
     /// Compare result records (JSON lines) with reference tables: comparison.md,
     /// comparison.csv and plots (SVG and PNG).
     Compare {

@@ -266,6 +266,34 @@ fn dispatch(command: Command) -> Result<(), Error> {
             log::info!("wrote {}", out.display());
             Ok(())
         }
+        Command::Trajectory { case, out, mesh, revolutions, steps_per_revolution, restart, force } => {
+            let mut set = overrides(&mesh, None);
+            if let Some(r) = revolutions {
+                set.push(("dynamics.revolutions", format!("{r:?}")));
+            }
+            if let Some(n) = steps_per_revolution {
+                set.push(("dynamics.steps_per_revolution", n.to_string()));
+            }
+            let case = one(&case, Uses::RUN.or(Uses::MESH), &set)?;
+            let out = out.unwrap_or_else(|| default_out("trajectory", &case));
+            app::check_output_folder(&out)?;
+            let opts = app::trajectory::TrajectoryOptions { restart, force };
+            let o = app::trajectory::trajectory(&case, &out, &opts)?;
+            let last = o.steps.last().expect("at least one step");
+            print(&format!(
+                "{}: {} steps to t = {} revolutions; the axis moved to (y, z) = ({:+.4}, {:+.4}), x = {:.4}, \
+                 smallest wall clearance {:.4}",
+                case.case.name,
+                o.steps.len(),
+                last.t,
+                last.y,
+                last.z,
+                last.x,
+                o.steps.iter().map(|s| s.wall_clearance).fold(f64::INFINITY, f64::min)
+            ))?;
+            log::info!("wrote {} ({} files)", out.display(), o.files.len());
+            Ok(())
+        }
         Command::Compare { results, references, out, title } => {
             let out = out.unwrap_or_else(|| PathBuf::from("out/compare"));
             let (markdown, files) = app::compare::compare(&results, &references, &out, &title)?;

@@ -166,6 +166,11 @@ pub struct SixDof {
     /// Smallest eigenvalue of the symmetric part of `R` over its largest (positive: `R` is
     /// positive definite, as dissipation requires).
     pub smallest_eigenvalue_ratio: f64,
+    /// The grand resistance matrix `R` (`[F; T] = -R V - c w` of the fluid on the swimmer), by
+    /// rows, `mu* = 1`.
+    pub resistance: [[f64; 6]; 6],
+    /// The tail's coupling column `c`.
+    pub coupling: [f64; 6],
 }
 
 /// A flow field at the nodes of a P2 mesh: velocity (3 per node) and pressure (the P1 pressure,
@@ -288,7 +293,14 @@ pub fn free_swimming_in(
         let asymmetry = (r - r.transpose()).amax() / scale;
         let eig = ((r + r.transpose()) * 0.5).symmetric_eigenvalues();
         let velocity = res.six_dof_swimming(tail_rate, setup.relative_tail_rate).ok_or(SolverError::Singular)?;
-        Some(SixDof { velocity, asymmetry, smallest_eigenvalue_ratio: eig.min() / eig.max() })
+        let c = res.coupling_column();
+        Some(SixDof {
+            velocity,
+            asymmetry,
+            smallest_eigenvalue_ratio: eig.min() / eig.max(),
+            resistance: std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)])),
+            coupling: std::array::from_fn(|i| c[i]),
+        })
     } else {
         None
     };

@@ -4,7 +4,7 @@
 use helisim::swimming::{domain, free_swimming};
 use meshing::swimmer::{swimmer_mesh, MeshSizes, Preset};
 
-use crate::util::load;
+use crate::util::{cheap_case, helisim, load, tempdir};
 
 /// The coarse preset: the mirror test checks a symmetry, not converged values. (A coarser mesh has
 /// elements poor enough that the LDL^T refinement stalls at a residual of 1e-6.)
@@ -85,6 +85,7 @@ fn vorticity_of_a_rigid_rotation_is_twice_the_rate() {
             far_aspect: 3.0,
             shell: None,
             refill_above: None,
+            gap_cells: 2.0,
         },
     )
     .unwrap();
@@ -221,4 +222,26 @@ fn the_six_dof_swimmer_has_a_symmetric_resistance_and_a_lateral_velocity_turning
     let turn = (b.1.atan2(b.0) - a.1.atan2(a.0)).to_degrees().rem_euclid(360.0);
     let turn = turn.min(360.0 - turn);
     assert!((turn - 90.0).abs() < 2.0, "the lateral velocity turned by {turn} degrees, not 90");
+}
+
+/// A swimmer 0.11 from the wall (B3 0.9 off the axis of channel 1), which the mesher once gave a
+/// body area 6.6 % wrong with one element across the gap: `run` exits 0, with every mesh target
+/// met, the flux balanced and no warning.
+#[test]
+fn a_swimmer_near_the_wall_runs_within_the_mesh_targets() {
+    let dir = tempdir();
+    let case = dir.path().join("B3.toml");
+    std::fs::write(&case, cheap_case("channel1-center", &[("placement.offset", "0.9"), ("solver.phases", "1")]))
+        .unwrap();
+    let out = dir.path().join("out");
+    let o = helisim(&["run", case.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: helisim::record::RunRecord =
+        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    println!("B3 0.11 from the wall: U* {:.5e}, Omega* {:.4}", r.summary.u_star, r.summary.omega_star);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    for p in &r.per_phase {
+        assert!(p.target_misses.is_empty(), "{:?}", p.target_misses);
+        assert!(p.flux_imbalance.abs() < 1e-6, "flux imbalance {:.2e}", p.flux_imbalance);
+    }
 }

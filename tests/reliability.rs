@@ -73,7 +73,7 @@ fn geometry_the_mesher_cannot_mesh_is_refused_before_meshing() {
     let e = refused(&channel2(&[("tail.wavelength", "0.05"), ("mesh.shell", "false")]), Uses::ALL);
     assert!(e.contains("tail.wavelength") && e.contains("turns would touch"), "{e}");
     let e = refused(&channel2(&[("placement.offset", "0.3999")]), Uses::RUN);
-    assert!(e.contains("placement.offset") && e.contains("meshes gaps down to 0.2"), "{e}");
+    assert!(e.contains("placement.offset") && e.contains("meshes gaps down to 0.02"), "{e}");
     let e = refused(&channel2(&[("tail.amplitude", "1.149")]), Uses::RUN);
     assert!(e.contains("tail.amplitude") && e.contains("meshes gaps down to"), "{e}");
     // A tail whose root ramp bends more than the shell's offset tube allows (envelope width 0.1)

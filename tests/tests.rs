@@ -17,3 +17,4 @@ mod rft_physics;
 mod rft_thesis;
 mod setup;
 mod swimmer_mesh;
+mod trajectory;

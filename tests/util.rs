@@ -52,11 +52,12 @@ amplitude = 0.2
 wavelength = 1.6
 "#;
 
-/// A thesis case made cheap: B3 of `set` at the coarse preset in a 12-long channel, without VTK,
+/// A thesis case made cheap: B3 of `set` (B3* in channel 2) at the coarse preset in a 12-long channel, without VTK,
 /// and `fields` set on top ([`with_fields`]); it runs in a few seconds. Its numbers are not the
 /// thesis' (the channel is short): the tests that use it compare runs with each other.
 pub fn cheap_case(set: &str, fields: &[(&str, &str)]) -> String {
-    let text = std::fs::read_to_string(case_path(set, "B3")).unwrap();
+    let robot = if set.starts_with("channel2") { "B3*" } else { "B3" };
+    let text = std::fs::read_to_string(case_path(set, robot)).unwrap();
     let mut all = vec![("mesh.preset", "\"coarse\""), ("channel.length", "12.0"), ("output.vtk", "false")];
     all.extend_from_slice(fields);
     with_fields(&text, &all)

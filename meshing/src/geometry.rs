@@ -277,14 +277,25 @@ impl SwimmerDomain {
     /// perpendicularly along a curve of length `S` has volume `pi r^2 S` while its curvature
     /// radius exceeds `r`).
     pub fn fluid_volume(&self) -> f64 {
+        std::f64::consts::PI * self.channel_radius.powi(2) * self.channel_length
+            - self.body_volume()
+            - self.tail_volume()
+    }
+
+    /// Exact body volume: cylinder, nose, less the rim fillet's corner.
+    pub fn body_volume(&self) -> f64 {
         use std::f64::consts::PI;
         let a = self.body_radius;
-        let body = PI * a * a * self.cylinder_length + if self.hemisphere { 2.0 / 3.0 * PI * a.powi(3) } else { 0.0 }
-            - self.fillet_corrections().1;
+        PI * a * a * self.cylinder_length + if self.hemisphere { 2.0 / 3.0 * PI * a.powi(3) } else { 0.0 }
+            - self.fillet_corrections().1
+    }
+
+    /// Exact tail volume: the tube (`pi r^2 S`) and, for the helical tube, its hemispherical cap.
+    pub fn tail_volume(&self) -> f64 {
+        use std::f64::consts::PI;
         let r = self.filament_radius;
-        let tail = PI * r * r * self.tail_arc_length()
-            + if self.tail == TailShape::Helical { 2.0 / 3.0 * PI * r.powi(3) } else { 0.0 };
-        PI * self.channel_radius.powi(2) * self.channel_length - body - tail
+        PI * r * r * self.tail_arc_length()
+            + if self.tail == TailShape::Helical { 2.0 / 3.0 * PI * r.powi(3) } else { 0.0 }
     }
 
     /// Exact body surface area in contact with the fluid (the tail's root disc excluded).

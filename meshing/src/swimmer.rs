@@ -65,6 +65,9 @@ pub struct MeshSizes {
     /// docs/methods/meshing.md, "The economy fill"). `None`: never. The coarse and standard presets have
     /// [`REFILL_ABOVE`], the fine preset (the convergence studies' finest level) none.
     pub refill_above: Option<usize>,
+    /// Elements (longest edges) across a gap narrower than [`NARROW_GAP`] between the swimmer
+    /// and the wall: the size there is the gap's width over this number.
+    pub gap_cells: f64,
 }
 
 /// The presets' [`MeshSizes::refill_above`]: the target of "about 120k tetrahedra" for the standard
@@ -75,7 +78,14 @@ pub const REFILL_ABOVE: usize = 120_000;
 /// The smallest gap between the swimmer (body or tail) and the channel wall that the mesher
 /// resolves within its targets at every preset, in length units. Case files with a smaller gap
 /// are refused before meshing (`helisim check` names this number).
-pub const MIN_WALL_GAP: f64 = 0.2;
+pub const MIN_WALL_GAP: f64 = 0.02;
+
+/// The gap below which the size field resolves it: the thesis' configurations (gaps of 0.2 and
+/// more) keep the meshes they were verified on.
+pub const NARROW_GAP: f64 = 0.2;
+
+/// The smallest element the gap term of the size field asks for.
+const MIN_GAP_SIZE: f64 = 0.004;
 
 /// Distance from the swimmer's ends, in channel radii, within which the background cells stay
 /// cubes (the swimmer's disturbance of the Poiseuille flow decays like `exp(-4.47 x / R)`; one
@@ -138,6 +148,7 @@ const STANDARD: MeshSizes = MeshSizes {
     far_aspect: 1.0,
     shell: Some(Shell::DEFAULT),
     refill_above: Some(REFILL_ABOVE),
+    gap_cells: 2.0,
 };
 
 impl MeshSizes {
@@ -202,11 +213,12 @@ impl MeshSizes {
             far_aspect: standard.far_aspect,
             shell: standard.shell.map(|s| Shell { layers, ..s }),
             refill_above: if p == Preset::Fine { None } else { standard.refill_above },
+            gap_cells: standard.gap_cells / scale,
         }
     }
 
     fn check(&self) -> Result<(), MeshError> {
-        let ok = [self.tail, self.body, self.wall, self.far, self.grading, self.root]
+        let ok = [self.tail, self.body, self.wall, self.far, self.grading, self.root, self.gap_cells]
             .iter()
             .all(|&v| v.is_finite() && v > 0.0);
         if ok
@@ -838,7 +850,15 @@ fn carved_mesh(
         // The rear rim's fillet is the most curved part of the body: keep it fine.
         let d_rim = (p[0] - d.rim_radius).hypot(p[1].hypot(p[2]) - (d.body_radius - d.rim_radius)) - d.rim_radius;
         let d_rim = d_rim.abs();
+        // A narrow gap between the swimmer and the wall: `db + dw` (or `dt + dw`) is the gap's
+        // width at the points between them, which must hold GAP_CELLS elements across.
+        let gap = (db + dw).min(dt + dw);
+        // Beyond NARROW_GAP the term grows exponentially (by e every quarter of it), so that it
+        // hands over to the surface sizes without a jump and leaves wider gaps alone.
+        let h_gap =
+            (gap / sizes.gap_cells).max(MIN_GAP_SIZE) * ((gap - NARROW_GAP).max(0.0) / (0.25 * NARROW_GAP)).exp();
         (h_tail + g * dt)
+            .min(h_gap)
             .min(sizes.body + g * db)
             .min(sizes.wall + g * dw)
             .min(0.4 * sizes.body + g * d_rim)
@@ -1151,6 +1171,46 @@ mod tests {
             |_, mid, ends| if ends.iter().all(|&p| base(p)) { [mid[0], mid[1], bulge] } else { mid },
         )
         .unwrap()
+    }
+
+    /// The distinct tetrahedra that the segment from `a` to `b` passes through (sampled at
+    /// 400 points; each point located by its barycentric coordinates in the vertices).
+    fn tets_along(m: &TetMesh, a: [f64; 3], b: [f64; 3]) -> usize {
+        let mut hit = std::collections::BTreeSet::new();
+        for k in 1..400 {
+            let t = k as f64 / 400.0;
+            let p = [0, 1, 2].map(|i| a[i] + t * (b[i] - a[i]));
+            for (e, tet) in m.tets.iter().enumerate() {
+                let v = [0, 1, 2, 3].map(|j| m.points[tet[j] as usize]);
+                let inside = (0..3).all(|i| v.iter().any(|q| q[i] <= p[i]) && v.iter().any(|q| q[i] >= p[i]));
+                if !inside {
+                    continue;
+                }
+                let m3 = nalgebra::Matrix3::from_fn(|r, c| v[c + 1][r] - v[0][r]);
+                let rhs = nalgebra::Vector3::from_fn(|r, _| p[r] - v[0][r]);
+                if let Some(l) = m3.lu().solve(&rhs) {
+                    if l.min() >= -1e-12 && l.sum() <= 1.0 + 1e-12 {
+                        hit.insert(e);
+                    }
+                }
+            }
+        }
+        hit.len()
+    }
+
+    /// A body 0.11 from the wall (B3 0.9 off the axis of channel 1), where the size field without
+    /// the gap term left one element across and missed the body area by 6.6 %: within every
+    /// target, with elements across the gap all along the body.
+    #[test]
+    fn a_gap_to_the_wall_is_meshed_with_elements_across_it() {
+        let d = SwimmerDomain { offset: 0.9, rim_radius: 0.08, ..b3() };
+        let (mesh, report) = swimmer_mesh(&d, &MeshSizes::preset(Preset::Coarse)).unwrap();
+        assert!(report.target_misses().is_empty(), "{:?}", report.target_misses());
+        let (wall, body) = (d.offset - d.channel_radius, -d.body_radius);
+        for x in [0.5, 1.6, 2.7] {
+            let n = tets_along(&mesh, [x, 0.0, wall], [x, 0.0, body]);
+            assert!(n >= 6, "x = {x}: {n} tetrahedra across the gap of {:.2}", body - wall);
+        }
     }
 
     #[test]

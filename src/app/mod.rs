@@ -16,6 +16,7 @@ pub mod progress;
 pub mod rft;
 pub mod run;
 pub mod sweep;
+pub mod trajectory;
 
 use std::path::Path;
 

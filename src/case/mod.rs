@@ -708,6 +708,40 @@ impl AleSettings {
     }
 }
 
+/// `[dynamics]`: what moves the swimmer besides its tail, and the time steps of `helisim
+/// trajectory`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsSettings {
+    /// Gravitational acceleration towards -z, m/s^2.
+    pub gravity: f64,
+    /// Body density, kg/m^3 (`None`: the fluid's).
+    pub body_density: Option<f64>,
+    /// Tail density, kg/m^3 (`None`: the fluid's).
+    pub tail_density: Option<f64>,
+    /// The tail's sense of rotation.
+    pub swimming: Swimming,
+    /// Tail revolutions of a trajectory.
+    pub revolutions: f64,
+    /// Time steps per tail revolution.
+    pub steps_per_revolution: u32,
+}
+/// Which way the tail turns (`dynamics.swimming`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Swimming {
+    /// The sense that drives the swimmer nose first, the tail pushing (the thesis' robots).
+    Pusher,
+    /// The motor reversed: the swimmer goes tail first, the tail pulling.
+    Puller,
+}
+
+impl Default for DynamicsSettings {
+    fn default() -> Self {
+        schema_default(SECTION_OF_DYNAMICSSETTINGS)
+    }
+}
+
 /// `[output]`: what a CFD run writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -745,6 +779,8 @@ pub struct Case {
     pub solver: SolverSettings,
     /// Transient ALE solver.
     pub ale: AleSettings,
+    /// Dynamics of a trajectory.
+    pub dynamics: DynamicsSettings,
     /// Output.
     pub output: OutputSettings,
 }
@@ -755,6 +791,7 @@ const SECTION_OF_MESHSETTINGS: &str = "mesh";
 const SECTION_OF_SOLVERSETTINGS: &str = "solver";
 const SECTION_OF_ALESETTINGS: &str = "ale";
 const SECTION_OF_OUTPUTSETTINGS: &str = "output";
+const SECTION_OF_DYNAMICSSETTINGS: &str = "dynamics";
 
 /// A settings section at the schema's defaults: the empty section, read as a case file would be.
 fn schema_default<T: serde::de::DeserializeOwned>(section: &str) -> T {

@@ -225,7 +225,7 @@ impl Field {
 }
 
 /// The sections, in file order, with their documentation line.
-pub const SECTIONS: [(&str, &str); 13] = [
+pub const SECTIONS: [(&str, &str); 14] = [
     ("case", "identification"),
     ("fluid", "fluid properties, tail frequency and the length unit (SI)"),
     ("channel", "the circular channel, axis along x, centred on the swimmer's mid-length"),
@@ -238,6 +238,7 @@ pub const SECTIONS: [(&str, &str); 13] = [
     ("mesh", "the finite-element mesh"),
     ("solver", "the quasi-steady Stokes mobility (`helisim run`)"),
     ("ale", "the transient ALE Navier–Stokes solver (`helisim ale`)"),
+    ("dynamics", "what moves the swimmer besides its tail, and the time steps (`helisim trajectory`)"),
     ("output", "what a finite-element run writes"),
 ];
 
@@ -343,6 +344,12 @@ pub const FIELDS: &[Field] = &[
     hidden(f("ale.checkpoint_every", K::Integer, "steps", D::Unset("a quarter revolution"), R::Integers(1, 1_000_000), Uses::ALE, "steps between restart checkpoints")),
     hidden(f("ale.outer_radius", K::Number, "length", D::Unset("channel.radius - placement.offset"), R::Positive(20.0), Uses::ALE, "outer radius of the tail's y-z deformation envelope")),
     hidden(f("ale.tip_box", K::Number, "length", D::Number(1.0), R::Positive(100.0), Uses::ALE, "length beyond the tail tip over which the deformation tapers to zero")),
+    hidden(f("dynamics.gravity", K::Number, "m/s^2", D::Number(0.0), R::NonNegative(100.0), Uses::RUN, "gravitational acceleration, pulling towards -z (the side `placement.offset` moves the swimmer to)")),
+    hidden(f("dynamics.body_density", K::Number, "kg/m^3", D::Unset("fluid.density"), R::Positive(25_000.0), Uses::RUN, "density of the body (with the tail's: the swimmer's weight less its buoyancy)")),
+    hidden(f("dynamics.tail_density", K::Number, "kg/m^3", D::Unset("fluid.density"), R::Positive(25_000.0), Uses::RUN, "density of the tail")),
+    hidden(f("dynamics.swimming", K::Choice(&["pusher", "puller"]), "", D::Text("pusher"), R::Any, Uses::RUN, "the tail turned the way that drives the swimmer nose first (pushing), or the other way (the motor reversed: the swimmer pulled tail first)")),
+    hidden(f("dynamics.revolutions", K::Number, "revolutions", D::Number(2.0), R::AboveUpTo(0.0, 1000.0), Uses::RUN, "tail revolutions of `helisim trajectory`")),
+    hidden(f("dynamics.steps_per_revolution", K::Integer, "", D::Integer(8), R::Integers(2, 1000), Uses::RUN, "time steps per tail revolution of `helisim trajectory` (each a new mesh and factorisation)")),
     f("output.vtk", K::Bool, "", D::Bool(true), R::Any, Uses::CFD, "write VTK files for ParaView"),
 ];
 

@@ -106,6 +106,34 @@ pub fn free_motion(r: &Matrix6<f64>, active: &[f64; 6], free: &[usize]) -> Optio
     Some(v)
 }
 
+/// The swimmer of resistance `r` and tail coupling column `c` (`[F; T] = -R V - c w` of the
+/// fluid) free on the DOFs `free`, the others held at zero, under the external load `external`
+/// (gravity, a wall's reaction) with the tail at `tail_rate`: the loads on the free DOFs balance,
+///
+/// ```text
+/// (R V)_S = (-w c + F_ext)_S,
+/// ```
+///
+/// where, for a lab-frame `tail_rate` (`relative` false), the tail's rate relative to the body
+/// is `w - W_x`, so that its coupling moves into the `W_x` column: `R[:, 3] -> R[:, 3] - c`.
+/// `None` if the system is singular or the result not finite.
+pub fn loaded_swimming(
+    r: &Matrix6<f64>,
+    c: &Vector6<f64>,
+    tail_rate: f64,
+    relative: bool,
+    external: &[f64; 6],
+    free: &[usize],
+) -> Option<[f64; 6]> {
+    let mut r = *r;
+    if !relative {
+        let shifted = r.column(3) - c;
+        r.set_column(3, &shifted);
+    }
+    let active: [f64; 6] = std::array::from_fn(|i| -tail_rate * c[i] + external[i]);
+    free_motion(&r, &active, free).filter(|v| v.iter().all(|x| x.is_finite()))
+}
+
 /// How the tail's surface moves at unit rate.
 #[derive(Debug, Clone, Copy)]
 pub enum TailMotion<'a> {
@@ -293,15 +321,7 @@ impl Resistance {
     /// the body with `relative`): `V = [U; W]` about [`Self::origin`], in the swimmer's axes.
     /// Needs the six rigid columns; `None` if one is missing or the system is singular.
     pub fn six_dof_swimming(&self, tail_rate: f64, relative: bool) -> Option<[f64; 6]> {
-        let mut r = self.matrix()?;
-        let c = self.coupling_column();
-        if !relative {
-            // The tail's relative rate is w_t - W_x: its coupling moves into the W_x column.
-            let shifted = r.column(3) - c;
-            r.set_column(3, &shifted);
-        }
-        let active: [f64; 6] = std::array::from_fn(|i| -tail_rate * c[i]);
-        free_motion(&r, &active, &[0, 1, 2, 3, 4, 5]).filter(|v| v.iter().all(|x| x.is_finite()))
+        loaded_swimming(&self.matrix()?, &self.coupling_column(), tail_rate, relative, &[0.0; 6], &[0, 1, 2, 3, 4, 5])
     }
 
     /// The weights of the unit solutions ([`Self::solutions`]) that superpose to the swimming

@@ -102,6 +102,8 @@ pub enum Marker {
     Triangle,
     /// Cross.
     Cross,
+    /// None: the line alone (a wall's outline).
+    Hidden,
 }
 
 impl Marker {
@@ -377,6 +379,7 @@ impl Chart {
                 Marker::Cross => {
                     chart.draw_series(pts.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2)))).map(|_| ())
                 }
+                Marker::Hidden => Ok(()),
             }
             .map_err(err)?;
         }
@@ -396,6 +399,7 @@ impl Chart {
                 Marker::Square => area.draw(&Rectangle::new([(14, y - 5), (24, y + 5)], color.filled())),
                 Marker::Triangle => area.draw(&TriangleMarker::new(at, 7, color.filled())),
                 Marker::Cross => area.draw(&Cross::new(at, 5, color.stroke_width(2))),
+                Marker::Hidden => Ok(()),
             }
             .map_err(err)?;
             // The label is shortened until it fits in the legend's width.
