@@ -26,7 +26,7 @@ sed -e 's/^offset = 0.0 /offset = 0.9 /' -e 's/^phases = 8 /phases = 1 /' cases/
   > "$work/B3-gap0.11.toml"
 grep -q '^offset = 0.9 ' "$work/B3-gap0.11.toml" && grep -q '^phases = 1 ' "$work/B3-gap0.11.toml"
 python3 docs/records/convergence/preset_convergence.py "$work/convergence.jsonl" \
-  --case "B3 0.11 from the wall=$PWD/$work/B3-gap0.11.toml" | tee "$work/convergence.txt"
+  --case "B3 0.11 from the wall=$(realpath "$work")/B3-gap0.11.toml" | tee "$work/convergence.txt"
 cp "$work/B3/summary.csv" "$record/B3.csv"
 cp "$work/B3star/summary.csv" "$record/B3star.csv"
 cp "$work/B3/results.jsonl" "$record/B3.jsonl"

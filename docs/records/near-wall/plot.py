@@ -1,5 +1,5 @@
 """U* and Omega* of B3 (channel 1) and B3* (channel 2) against the offset, with the thesis' COMSOL
-values (on the axis; channel 1 also 0.4 off it) and the experiments (mean and one standard
+values (on the axis; channel 1's U* also 0.4 off it) and the experiments (mean and one standard
 deviation, position in the channel unknown), as near-wall.png.
 
     python3 docs/records/near-wall/plot.py docs/records/near-wall
@@ -36,7 +36,7 @@ for col, (file, robot, channel, radius, comsol, exp) in enumerate(sets):
     f = float(e['f_hz'])
     for row, (key, label, col_c, exp_v, exp_s) in enumerate([
             ('U', 'U*', 'U_avg', float(e['U_m_s']) / (f * D), float(e['U_std_m_s']) / (f * D)),
-            ('Omega', 'Omega* (rad per tail period)', 'X1_avg', 2 * math.pi * float(e['Omega_hz']) / f,
+            ('Omega', 'Omega* (rad per tail period)', 'W_avg', 2 * math.pi * float(e['Omega_hz']) / f,
              2 * math.pi * float(e['Omega_std_hz']) / f)]):
         ax = axes[row][col]
         y = [float(r[f'{key}_star']) for r in rows]
@@ -45,8 +45,10 @@ for col, (file, robot, channel, radius, comsol, exp) in enumerate(sets):
         ax.fill_between(off, lo, hi, color='tab:blue', alpha=0.2, label='helisim, range over the tail phases')
         ax.plot(off, y, 'o-', color='tab:blue', label='helisim, phase average (coarse)')
         for name, o in comsol:
-            ax.plot([o], [float(table(name, robot)[col_c])], 's', color='tab:red', ms=8,
-                    label='thesis COMSOL' if o == comsol[0][1] else None)
+            r = table(name, robot)
+            if col_c in r:  # the off-centre table's other columns lost their labels: U* only
+                ax.plot([o], [float(r[col_c])], 's', color='tab:red', ms=8,
+                        label='thesis COMSOL' if o == comsol[0][1] else None)
         ax.axhspan(exp_v - exp_s, exp_v + exp_s, color='tab:green', alpha=0.15)
         ax.axhline(exp_v, color='tab:green', label='experiment (position unknown)')
         ax.axvline(radius - 0.79, color='grey', ls=':', lw=1)

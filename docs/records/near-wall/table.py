@@ -18,7 +18,8 @@ for name, channel, radius in channels:
         r = json.loads(line)
         runs[r['fingerprint']] = r
     robot = rows[0]['case'].split(' ')[0]
-    print(f'### {robot} in {channel} (radius {radius}), coarse preset, {rows[0]["phases"]} tail phases off the axis\n')
+    phases = max(int(r['phases']) for r in rows)
+    print(f'### {robot} in {channel} (radius {radius}), coarse preset, {phases} tail phases off the axis\n')
     print('| offset | body-wall gap | U* (phase range) | Omega* (phase range) | Q* | free U_z* | free U_y* '
           '| tetrahedra | DOFs | time s | peak MB | largest flux imbalance | target misses |')
     print('|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|')
