@@ -2,8 +2,8 @@
 //!
 //! A result's fingerprint is the SHA-256 of the workflow's name, helisim's version, the case as
 //! it was run (its canonical TOML after every command-line override, without the free-text
-//! `case.notes` and without the fields at their schema defaults, so that a field added to the
-//! schema leaves earlier results valid) and the content of any mesh file it read. Two results with the same fingerprint
+//! `case.notes` and without the fields at their schema defaults and the sections left empty, so that
+//! a field or section added to the schema leaves earlier results valid) and the content of any mesh file it read. Two results with the same fingerprint
 //! come from the same computation; resume (`sweep`, `benchmark`) and `ale --restart` trust a
 //! result or a checkpoint only when its fingerprint is the one they would compute now.
 
@@ -14,6 +14,25 @@ use crate::output::IoError;
 
 /// The fingerprint of `case` run by `workflow` (`run`, `ale`).
 pub fn of_case(case: &Case, workflow: &str) -> Result<String, IoError> {
+    let table = canonical(case);
+    let mut h = Sha256::new();
+    h.update(workflow.as_bytes());
+    h.update([0]);
+    h.update(crate::record::HELISIM_VERSION.as_bytes());
+    h.update([0]);
+    h.update(toml::to_string(&table).expect("a case serialises").as_bytes());
+    if let Some(file) = &case.mesh.file {
+        let p = std::path::Path::new(file);
+        let bytes = std::fs::read(p).map_err(|e| IoError::new(p, e))?;
+        h.update([0]);
+        h.update(&bytes);
+    }
+    Ok(hex(&h.finalize()[..8]))
+}
+
+/// The case as a fingerprint hashes it: its table without the notes, the fields at their
+/// defaults and the sections left empty.
+fn canonical(case: &Case) -> toml::Table {
     let mut table = case.to_table();
     for f in crate::case::schema::FIELDS {
         let (section, name) = f.split();
@@ -29,19 +48,10 @@ pub fn of_case(case: &Case, workflow: &str) -> Result<String, IoError> {
             }
         }
     }
-    let mut h = Sha256::new();
-    h.update(workflow.as_bytes());
-    h.update([0]);
-    h.update(crate::record::HELISIM_VERSION.as_bytes());
-    h.update([0]);
-    h.update(toml::to_string(&table).expect("a case serialises").as_bytes());
-    if let Some(file) = &case.mesh.file {
-        let p = std::path::Path::new(file);
-        let bytes = std::fs::read(p).map_err(|e| IoError::new(p, e))?;
-        h.update([0]);
-        h.update(&bytes);
-    }
-    Ok(hex(&h.finalize()[..8]))
+    // A section whose fields are all at their defaults goes with them, so that a section added to
+    // the schema leaves earlier results valid too.
+    table.retain(|_, v| v.as_table().is_none_or(|t| !t.is_empty()));
+    table
 }
 
 /// The fingerprint of some bytes (a checkpoint's state).
@@ -74,5 +84,12 @@ mod tests {
         // A field set to its default is the same computation as the field left out.
         let explicit = text.replace("[channel]", "[channel]\nlength = 50.0\nends = \"open\"");
         assert_eq!(fa, of_case(&Case::from_toml_str(&explicit, "t").unwrap(), "run").unwrap());
+        // A section of defaults only is left out like its fields (`[dynamics]`, when added, changed
+        // every earlier fingerprint by its empty table); set, it counts.
+        let mut d = a.clone();
+        d.dynamics.gravity = 1.0;
+        assert_ne!(fa, of_case(&d, "run").unwrap());
+        let t = canonical(&a);
+        assert!(!t.contains_key("dynamics") && !t.contains_key("output"), "{t:?}");
     }
 }

@@ -273,8 +273,14 @@ pub fn trajectory(case: &Case, out: &Path, opts: &TrajectoryOptions) -> Result<T
             opts.force,
         )?;
         bar.set_message(format!("solving step {k}"));
-        let fs = crate::swimming::free_swimming_in(&built.mesh, sense * chi, TailMotion::RigidRotation, setup)
+        let fs = crate::swimming::free_swimming_in(&built.mesh, chi, TailMotion::RigidRotation, setup)
             .map_err(|e| Error::Compute(format!("{}: step {k}: solver: {e}", case.case.name)))?;
+        // The same check of the flow as `run`'s: a mesh whose flow loses flux is named.
+        if let Some(w) =
+            super::run::flux_warning(&format!("{} (step {k})", case.case.name), c.tail.phase_deg, fs.flux_imbalance)
+        {
+            log::warn!("{w}");
+        }
         let six = fs.six_dof.as_ref().expect("a six-DOF set-up");
         let r = nalgebra::Matrix6::from_fn(|i, j| six.resistance[i][j]);
         let cc = nalgebra::Vector6::from_column_slice(&six.coupling);
